@@ -38,10 +38,13 @@ add_custom_target(provenance_header
           "-DFLAGS=${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} ${VDWGRAN_FP_FLAGS}"
           -DVERSION=${PROJECT_VERSION} -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
           -P ${CMAKE_SOURCE_DIR}/cmake/provenance.cmake
-  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/build_info.hpp)
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/build_info.hpp
+  VERBATIM)
 
 add_subdirectory(sim)
-add_subdirectory(analysis)
+if(EXISTS ${CMAKE_SOURCE_DIR}/analysis/CMakeLists.txt)
+  add_subdirectory(analysis)
+endif()
 add_subdirectory(app)
 
 enable_testing()

@@ -1,0 +1,82 @@
+// The vdwgran driver: turns argv into library calls (STYLE.md "a library plus a thin driver").
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "app/info_command.hpp"
+#include "sim/error.hpp"
+#include "sim/provenance.hpp"
+#include "sim/run.hpp"
+#include "sim/scene.hpp"
+#ifdef VDWGRAN_HAVE_ANALYZE
+#include "app/analyze_command.hpp"
+#endif
+
+namespace {
+
+struct RunArgs {
+  std::string scene, out;
+  std::vector<std::string> overrides;
+  int threads = 0;
+  bool resume = false, quiet = false;
+};
+
+void add_run_command(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "simulate a scene into a run directory");
+  cmd->add_option("scene", a->scene, "scene file (TOML)")->required();
+  cmd->add_option("-o,--output", a->out, "run directory (created if missing)")->required();
+  cmd->add_option("--set", a->overrides, "override one scene key, e.g. --set drive.amplitude_d=0.5");
+  cmd->add_option("--threads", a->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--resume", a->resume, "continue from RUNDIR/checkpoint.h5");
+  cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
+  cmd->callback([a] {
+    if (a->threads > 0) omp_set_num_threads(a->threads);
+    vdwgran::Scene scene = vdwgran::load_scene(a->scene, a->overrides);
+    if (a->resume) throw vdwgran::InputError("--resume: checkpoints are not implemented yet");
+    vdwgran::RunSummary r = vdwgran::run_in_directory(scene, {a->out, !a->quiet});
+    std::printf("state_hash %s  steps %ld  wall %.3f s  %.2f ns/particle-step  rebuilds %ld\n", r.state_hash.c_str(),
+                r.steps, r.wall_seconds, r.ns_per_particle_step, r.neighbour_builds);
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vdwgran: granular gas with van der Waals attraction between vibrating walls (Bai & Mazza)"};
+  app.require_subcommand(0, 1);
+  bool version = false;
+  app.add_flag("--version", version, "print the version and the git commit it was built from");
+  add_run_command(app);
+  vdwgran::add_info_command(app);
+#ifdef VDWGRAN_HAVE_ANALYZE
+  vdwgran::add_analyze_command(app);
+#endif
+  try {
+    app.parse(argc, argv);
+    if (version) {
+      std::printf("vdwgran %s\n", vdwgran::build_version().c_str());
+      return 0;
+    }
+    if (app.get_subcommands().empty()) {
+      std::cout << app.help();
+      return 2;
+    }
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const vdwgran::InputError& e) {
+    std::fprintf(stderr, "vdwgran: error: %s\n", e.what());
+    return 2;
+  } catch (const vdwgran::SimulationError& e) {
+    std::fprintf(stderr, "vdwgran: simulation stopped: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vdwgran: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

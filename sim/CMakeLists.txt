@@ -1,0 +1,14 @@
+add_library(vdwgran_sim STATIC
+  scene.cpp
+  params.cpp
+  init.cpp
+  neighbour.cpp
+  simulation.cpp
+  h5md_writer.cpp
+  provenance.cpp
+  run.cpp)
+add_dependencies(vdwgran_sim provenance_header)
+target_include_directories(vdwgran_sim PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${CMAKE_BINARY_DIR}/generated ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(vdwgran_sim
+  PUBLIC OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
+  PRIVATE GSL::gsl tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})

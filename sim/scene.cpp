@@ -1,0 +1,474 @@
+// Scene parsing and validation: every key is checked for type and range here, once,
+// and an error names the file, the key, the value and what is allowed.
+#include "sim/scene.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "sim/error.hpp"
+#include "sim/hash.hpp"
+
+namespace vdwgran {
+namespace {
+
+// Every key the scene may hold, by section (CONTRACT.md, plus run.skin_d).
+const std::map<std::string, std::vector<std::string>>& schema() {
+  static const std::map<std::string, std::vector<std::string>> s = {
+      {"particles", {"diameter", "density", "filling_fraction", "count"}},
+      {"box", {"size_d"}},
+      {"contact", {"stiffness", "restitution"}},
+      {"vdw", {"model", "hamaker", "cutoff_d", "saturation", "shift_c", "shift_scale"}},
+      {"drive", {"amplitude_d", "frequency", "gravity", "schedule"}},
+      {"init", {"mode", "speed", "positions_d", "velocities"}},
+      {"run",
+       {"dt", "steps", "seed", "thermo_every", "snapshot_every", "checkpoint_every", "skin_d"}},
+  };
+  return s;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = 1000;
+  for (const auto& c : candidates) {
+    std::size_t dist = edit_distance(name, c);
+    if (dist < best_d) best_d = dist, best = c;
+  }
+  if (best_d <= std::max<std::size_t>(2, name.size() / 3)) return " (did you mean '" + best + "'?)";
+  return "";
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::string node_text(const toml::node& n) {
+  std::ostringstream os;
+  if (auto s = n.as_string()) {
+    os << '"' << s->get() << '"';
+  } else {
+    n.visit([&](auto&& v) { os << v; });
+  }
+  std::string t = os.str();
+  if (t.size() > 60) t = t.substr(0, 57) + "...";
+  return t;
+}
+
+// Reads typed values out of the parsed TOML and raises InputError with the key's full name.
+class SceneReader {
+ public:
+  SceneReader(const toml::table& root, std::string source) : root_(root), source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError("scene " + source_ + ": " + key + " " + what);
+  }
+
+  const toml::node* find(const std::string& section, const std::string& key) const {
+    const toml::table* t = root_[section].as_table();
+    return t ? t->get(key) : nullptr;
+  }
+
+  double number(const std::string& section, const std::string& key, double fallback) const {
+    const toml::node* n = find(section, key);
+    if (!n) return fallback;
+    if (auto v = n->value<double>(); v && (n->is_floating_point() || n->is_integer())) return *v;
+    fail(section + "." + key, "must be a number, got " + node_text(*n));
+  }
+
+  long integer(const std::string& section, const std::string& key, long fallback) const {
+    const toml::node* n = find(section, key);
+    if (!n) return fallback;
+    if (n->is_integer()) return static_cast<long>(n->as_integer()->get());
+    if (n->is_floating_point()) {
+      double v = n->as_floating_point()->get();
+      if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 9.2e18) return static_cast<long>(v);
+    }
+    fail(section + "." + key, "must be an integer, got " + node_text(*n));
+  }
+
+  std::string text(const std::string& section, const std::string& key, const std::string& fallback,
+                   const std::vector<std::string>& allowed) const {
+    const toml::node* n = find(section, key);
+    if (!n) return fallback;
+    if (!n->is_string())
+      fail(section + "." + key, "must be a string, one of: " + join(allowed) + "; got " + node_text(*n));
+    std::string v = n->as_string()->get();
+    if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
+      fail(section + "." + key,
+           "= \"" + v + "\" is not allowed: one of " + join(allowed) + did_you_mean(v, allowed));
+    return v;
+  }
+
+  // An array of arrays of `width` numbers ([[x, y, z], ...]).
+  std::vector<std::vector<double>> rows(const std::string& section, const std::string& key,
+                                        std::size_t width) const {
+    std::vector<std::vector<double>> out;
+    const toml::node* n = find(section, key);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(section + "." + key, "must be an array of [" + std::to_string(width) + " numbers], got " + node_text(*n));
+    for (std::size_t r = 0; r < a->size(); ++r) {
+      const toml::array* row = (*a)[r].as_array();
+      std::string where = section + "." + key + "[" + std::to_string(r) + "]";
+      if (!row || row->size() != width)
+        fail(where, "must be an array of " + std::to_string(width) + " numbers, got " + node_text((*a)[r]));
+      std::vector<double> vals;
+      for (std::size_t c = 0; c < width; ++c) {
+        auto v = (*row)[c].value<double>();
+        if (!v || !((*row)[c].is_floating_point() || (*row)[c].is_integer()))
+          fail(where, "must hold numbers, got " + node_text((*row)[c]));
+        if (!std::isfinite(*v)) fail(where, "must hold finite numbers, got " + node_text((*row)[c]));
+        vals.push_back(*v);
+      }
+      out.push_back(std::move(vals));
+    }
+    return out;
+  }
+
+  void reject_unknown_keys() const {
+    std::vector<std::string> sections;
+    for (const auto& [name, keys] : schema()) sections.push_back(name);
+    for (auto&& [k, v] : root_) {
+      std::string section(k.str());
+      auto it = schema().find(section);
+      if (it == schema().end()) {
+        throw InputError("scene " + source_ + ": unknown section [" + section + "]" +
+                         did_you_mean(section, sections) + "; allowed sections: " + join(sections));
+      }
+      const toml::table* t = v.as_table();
+      if (!t) fail(section, "must be a table [" + section + "], got " + node_text(v));
+      for (auto&& [kk, vv] : *t) {
+        std::string key(kk.str());
+        const auto& known = it->second;
+        if (std::find(known.begin(), known.end(), key) == known.end()) {
+          throw InputError("scene " + source_ + ": unknown key " + section + "." + key +
+                           did_you_mean(key, known) + "; allowed in [" + section + "]: " + join(known));
+        }
+      }
+    }
+  }
+
+ private:
+  const toml::table& root_;
+  std::string source_;
+};
+
+// Range check that names the key: lo < v (or lo <= v when lo_closed), v < hi (or <=).
+struct Range {
+  double lo, hi;
+  bool lo_closed, hi_closed;
+  std::string describe() const {
+    std::string s;
+    if (std::isfinite(lo)) s += std::string(lo_closed ? ">= " : "> ") + std::to_string(lo);
+    if (std::isfinite(hi)) s += std::string(s.empty() ? "" : " and ") + (hi_closed ? "<= " : "< ") + std::to_string(hi);
+    return s;
+  }
+  bool contains(double v) const {
+    if (!std::isfinite(v)) return false;
+    bool ok_lo = lo_closed ? v >= lo : v > lo;
+    bool ok_hi = hi_closed ? v <= hi : v < hi;
+    return ok_lo && ok_hi;
+  }
+};
+constexpr double kInf = INFINITY;
+
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+void apply_override(toml::table& root, const std::string& source, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos)
+    throw InputError("--set " + assignment + ": expected KEY=VALUE, e.g. --set drive.amplitude_d=0.5");
+  std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  auto dot = key.find('.');
+  if (dot == std::string::npos || key.find('.', dot + 1) != std::string::npos)
+    throw InputError("--set " + assignment + ": KEY must be section.key, e.g. drive.amplitude_d");
+  std::string section = key.substr(0, dot), name = key.substr(dot + 1);
+  toml::table parsed;
+  try {
+    const std::string doc = "v = " + value;
+    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // a bare word: take it as a string (vdw.model=off)
+  }
+  if (!root.contains(section)) root.insert(section, toml::table{});
+  toml::table* t = root[section].as_table();
+  if (!t) throw InputError("scene " + source + ": [" + section + "] is not a table");
+  t->insert_or_assign(name, *parsed.get("v"));
+}
+
+}  // namespace
+
+const char* to_string(VdwModel m) {
+  switch (m) {
+    case VdwModel::shifted: return "shifted";
+    case VdwModel::hamaker: return "hamaker";
+    case VdwModel::off: return "off";
+  }
+  return "?";
+}
+const char* to_string(ShiftScaleMode m) {
+  switch (m) {
+    case ShiftScaleMode::number: return "number";
+    case ShiftScaleMode::energy: return "energy";
+    case ShiftScaleMode::paper_printed: return "paper-printed";
+  }
+  return "?";
+}
+const char* to_string(InitMode m) { return m == InitMode::gas ? "gas" : "explicit"; }
+
+Scene parse_scene_text(const std::string& text, const std::string& source,
+                       const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(text), std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << "scene " << source << ": not valid TOML at line " << e.source().begin.line << ", column "
+       << e.source().begin.column << ": " << e.description();
+    throw InputError(os.str());
+  }
+  for (const auto& o : overrides) apply_override(root, source, o);
+
+  SceneReader r(root, source);
+  r.reject_unknown_keys();
+  Scene s;
+  s.source = source;
+  auto check = [&](const std::string& key, double v, Range range, const std::string& unit = "") {
+    if (!range.contains(v))
+      r.fail(key, "= " + format_double(v) + " is out of range: must be " + range.describe() + unit);
+  };
+
+  s.diameter = r.number("particles", "diameter", s.diameter);
+  check("particles.diameter", s.diameter, {0, 1, false, false}, " m");
+  s.density = r.number("particles", "density", s.density);
+  check("particles.density", s.density, {0, kInf, false, false}, " kg/m^3");
+  bool has_phi = r.find("particles", "filling_fraction") != nullptr;
+  bool has_count = r.find("particles", "count") != nullptr;
+  if (has_phi && has_count)
+    r.fail("particles.count", "and particles.filling_fraction are both given: give exactly one of the two");
+  s.filling_fraction = r.number("particles", "filling_fraction", s.filling_fraction);
+  check("particles.filling_fraction", s.filling_fraction, {0, 0.74, false, false});
+  s.count_given = has_count;
+  s.count = r.integer("particles", "count", 0);
+  if (has_count) check("particles.count", double(s.count), {1, 1e8, true, true});
+
+  if (const toml::node* n = r.find("box", "size_d")) {
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) r.fail("box.size_d", "must be [Lx, Ly, Lz] in diameters, got " + node_text(*n));
+    for (int k = 0; k < 3; ++k) {
+      auto v = (*a)[k].value<double>();
+      if (!v || !((*a)[k].is_floating_point() || (*a)[k].is_integer()))
+        r.fail("box.size_d", "must hold 3 numbers, got " + node_text(*n));
+      s.size_d[k] = *v;
+    }
+  }
+  const char* axis[3] = {"box.size_d[0] (Lx)", "box.size_d[1] (Ly)", "box.size_d[2] (Lz)"};
+  for (int k = 0; k < 3; ++k) check(axis[k], s.size_d[k], {0, 1e6, false, true}, " diameters");
+  if (s.size_d[2] <= 1.0)
+    r.fail("box.size_d[2] (Lz)", "= " + format_double(s.size_d[2]) +
+                                     " is thinner than a particle: must be > 1 diameter");
+
+  s.stiffness = r.number("contact", "stiffness", s.stiffness);
+  check("contact.stiffness", s.stiffness, {0, kInf, false, false}, " N/m");
+  s.restitution = r.number("contact", "restitution", s.restitution);
+  check("contact.restitution", s.restitution, {0, 1, false, true});
+
+  std::string model = r.text("vdw", "model", "shifted", {"shifted", "hamaker", "off"});
+  s.vdw_model = model == "shifted" ? VdwModel::shifted : model == "hamaker" ? VdwModel::hamaker : VdwModel::off;
+  s.hamaker = r.number("vdw", "hamaker", s.hamaker);
+  check("vdw.hamaker", s.hamaker, {0, 1e-15, true, true}, " J");
+  s.cutoff_d = r.number("vdw", "cutoff_d", s.cutoff_d);
+  check("vdw.cutoff_d", s.cutoff_d, {0, 1, false, true}, " diameters");
+  s.saturation = r.number("vdw", "saturation", s.saturation);
+  check("vdw.saturation", s.saturation, {0, s.cutoff_d * s.diameter, false, false},
+        " m (h0 must lie below the cutoff vdw.cutoff_d * diameter)");
+  s.shift_c = r.number("vdw", "shift_c", s.shift_c);
+  check("vdw.shift_c", s.shift_c, {0, 1e6, false, true});
+  if (const toml::node* n = r.find("vdw", "shift_scale")) {
+    if (n->is_string()) {
+      std::string v = r.text("vdw", "shift_scale", "", {"energy", "paper-printed"});
+      s.shift_scale_mode = v == "energy" ? ShiftScaleMode::energy : ShiftScaleMode::paper_printed;
+      s.shift_scale = v == "energy" ? 0.0 : 3.125e9;
+    } else {
+      s.shift_scale = r.number("vdw", "shift_scale", s.shift_scale);
+      check("vdw.shift_scale", s.shift_scale, {0, 1e12, false, true}, " (H_shift / H), or \"energy\" | \"paper-printed\"");
+    }
+  }
+
+  s.amplitude_d = r.number("drive", "amplitude_d", s.amplitude_d);
+  check("drive.amplitude_d", s.amplitude_d, {0, 0.5 * s.size_d[2], true, false}, " diameters (below half the wall gap)");
+  s.frequency = r.number("drive", "frequency", s.frequency);
+  check("drive.frequency", s.frequency, {0, 1e6, false, true}, " Hz");
+  s.gravity = r.number("drive", "gravity", s.gravity);
+  check("drive.gravity", s.gravity, {0, 1e3, true, true}, " m/s^2 (along -z)");
+  double last_t = -1;
+  auto sched = r.rows("drive", "schedule", 2);
+  for (std::size_t k = 0; k < sched.size(); ++k) {
+    std::string where = "drive.schedule[" + std::to_string(k) + "]";
+    double t = sched[k][0], a = sched[k][1];
+    if (!(t > last_t && t >= 0)) r.fail(where, "time " + format_double(t) + " s must be >= 0 and increase along the schedule");
+    check(where + " amplitude", a, {0, 0.5 * s.size_d[2], true, false}, " diameters");
+    s.schedule.push_back({t, a});
+    last_t = t;
+  }
+
+  std::string mode = r.text("init", "mode", "gas", {"gas", "explicit"});
+  s.init_mode = mode == "gas" ? InitMode::gas : InitMode::explicit_state;
+  s.init_speed = r.number("init", "speed", s.init_speed);
+  check("init.speed", s.init_speed, {0, 1e3, true, true}, " m/s");
+  for (auto& row : r.rows("init", "positions_d", 3)) s.positions_d.push_back({row[0], row[1], row[2]});
+  for (auto& row : r.rows("init", "velocities", 3)) s.velocities.push_back({row[0], row[1], row[2]});
+  if (s.init_mode == InitMode::explicit_state) {
+    if (s.positions_d.empty()) r.fail("init.positions_d", "is empty: init.mode = \"explicit\" needs one [x, y, z] per particle");
+    if (!s.velocities.empty() && s.velocities.size() != s.positions_d.size())
+      r.fail("init.velocities", "has " + std::to_string(s.velocities.size()) + " rows but init.positions_d has " +
+                                   std::to_string(s.positions_d.size()) + ": give one per particle or none (at rest)");
+    if (has_phi) r.fail("particles.filling_fraction", "is given with init.mode = \"explicit\": N comes from init.positions_d");
+    if (has_count && s.count != long(s.positions_d.size()))
+      r.fail("particles.count", "= " + std::to_string(s.count) + " but init.positions_d has " +
+                                    std::to_string(s.positions_d.size()) + " rows");
+    s.count = long(s.positions_d.size());
+    s.count_given = true;
+    for (std::size_t i = 0; i < s.positions_d.size(); ++i) {
+      const auto& p = s.positions_d[i];
+      std::string where = "init.positions_d[" + std::to_string(i) + "]";
+      for (int k = 0; k < 2; ++k)
+        if (!(p[k] >= 0 && p[k] < s.size_d[k]))
+          r.fail(where, "x/y = " + format_double(p[k]) + " lies outside the periodic box [0, " + format_double(s.size_d[k]) + ")");
+      if (!(p[2] > 0 && p[2] < s.size_d[2]))
+        r.fail(where, "z = " + format_double(p[2]) + " lies outside the walls (0, " + format_double(s.size_d[2]) + ")");
+    }
+  } else if (!s.positions_d.empty() || !s.velocities.empty()) {
+    r.fail("init.positions_d", "is given but init.mode = \"gas\": set init.mode = \"explicit\" or remove it");
+  }
+
+  s.dt = r.number("run", "dt", s.dt);
+  s.steps = r.integer("run", "steps", s.steps);
+  check("run.steps", double(s.steps), {0, 1e13, true, true});
+  long seed = r.integer("run", "seed", long(s.seed));
+  check("run.seed", double(seed), {0, 9.2e18, true, true});
+  s.seed = std::uint64_t(seed);
+  s.thermo_every = r.integer("run", "thermo_every", s.thermo_every);
+  check("run.thermo_every", double(s.thermo_every), {1, 1e13, true, true}, " steps");
+  s.snapshot_every = r.integer("run", "snapshot_every", s.snapshot_every);
+  check("run.snapshot_every", double(s.snapshot_every), {1, 1e13, true, true}, " steps");
+  s.checkpoint_every = r.integer("run", "checkpoint_every", s.checkpoint_every);
+  check("run.checkpoint_every", double(s.checkpoint_every), {1, 1e13, true, true}, " steps");
+  s.skin_d = r.number("run", "skin_d", s.skin_d);
+  check("run.skin_d", s.skin_d, {0, 2, false, true}, " diameters");
+
+  // Velocity Verlet on the contact spring is stable for dt < 2 / omega_0 with
+  // omega_0 = sqrt(k / m_eff), m_eff = m/2 for a pair (PHYSICS.md "Numerical notes").
+  double mass = s.density * M_PI * std::pow(s.diameter, 3) / 6.0;
+  double dt_max = 2.0 / std::sqrt(s.stiffness / (0.5 * mass));
+  check("run.dt", s.dt, {0, dt_max, false, false}, " s (velocity Verlet stability limit 2/omega_0 of the contact spring)");
+
+  // The minimum-image convention needs each periodic side longer than two interaction ranges.
+  double reach = 1.0 + s.cutoff_d + s.skin_d;
+  for (int k = 0; k < 2; ++k)
+    if (s.size_d[k] <= 2 * reach)
+      r.fail(axis[k], "= " + format_double(s.size_d[k]) + " is too small: must be > 2 (1 + vdw.cutoff_d + run.skin_d) = " +
+                          format_double(2 * reach) + " diameters");
+  return s;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("scene " + path + ": cannot be read (no such file or no permission)");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return parse_scene_text(os.str(), path, overrides);
+}
+
+std::string Scene::to_toml() const {
+  std::ostringstream o;
+  auto f = [](double v) { return format_double(v); };
+  auto rows = [&](const std::vector<std::array<double, 3>>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i)
+      s += std::string(i ? ",\n  " : "\n  ") + "[" + f(v[i][0]) + ", " + f(v[i][1]) + ", " + f(v[i][2]) + "]";
+    return s + (v.empty() ? "]" : "\n]");
+  };
+  o << "# resolved scene written by vdwgran: every key, defaults included\n";
+  o << "[particles]\ndiameter = " << f(diameter) << "\ndensity = " << f(density) << "\n";
+  if (count_given) o << "count = " << count << "\n";
+  else o << "filling_fraction = " << f(filling_fraction) << "\n";
+  o << "\n[box]\nsize_d = [" << f(size_d[0]) << ", " << f(size_d[1]) << ", " << f(size_d[2]) << "]\n";
+  o << "\n[contact]\nstiffness = " << f(stiffness) << "\nrestitution = " << f(restitution) << "\n";
+  o << "\n[vdw]\nmodel = \"" << to_string(vdw_model) << "\"\nhamaker = " << f(hamaker) << "\ncutoff_d = " << f(cutoff_d)
+    << "\nsaturation = " << f(saturation) << "\nshift_c = " << f(shift_c) << "\nshift_scale = ";
+  if (shift_scale_mode == ShiftScaleMode::number) o << f(shift_scale) << "\n";
+  else o << '"' << to_string(shift_scale_mode) << "\"\n";
+  o << "\n[drive]\namplitude_d = " << f(amplitude_d) << "\nfrequency = " << f(frequency) << "\ngravity = " << f(gravity)
+    << "\nschedule = [";
+  for (std::size_t k = 0; k < schedule.size(); ++k)
+    o << (k ? ", " : "") << "[" << f(schedule[k].time_s) << ", " << f(schedule[k].amplitude_d) << "]";
+  o << "]\n";
+  o << "\n[init]\nmode = \"" << to_string(init_mode) << "\"\nspeed = " << f(init_speed) << "\n";
+  o << "positions_d = " << rows(positions_d) << "\nvelocities = " << rows(velocities) << "\n";
+  o << "\n[run]\ndt = " << f(dt) << "\nsteps = " << steps << "\nseed = " << seed << "\nthermo_every = " << thermo_every
+    << "\nsnapshot_every = " << snapshot_every << "\ncheckpoint_every = " << checkpoint_every << "\nskin_d = " << f(skin_d)
+    << "\n";
+  return o.str();
+}
+
+std::string Scene::canonical_json() const {
+  using nlohmann::json;
+  auto rows = [](const std::vector<std::array<double, 3>>& v) {
+    json a = json::array();
+    for (const auto& r : v) a.push_back({r[0], r[1], r[2]});
+    return a;
+  };
+  json j;
+  j["particles"] = {{"diameter", diameter}, {"density", density}};
+  if (count_given) j["particles"]["count"] = count;
+  else j["particles"]["filling_fraction"] = filling_fraction;
+  j["box"] = {{"size_d", {size_d[0], size_d[1], size_d[2]}}};
+  j["contact"] = {{"stiffness", stiffness}, {"restitution", restitution}};
+  j["vdw"] = {{"model", to_string(vdw_model)}, {"hamaker", hamaker}, {"cutoff_d", cutoff_d},
+              {"saturation", saturation}, {"shift_c", shift_c}};
+  if (shift_scale_mode == ShiftScaleMode::number) j["vdw"]["shift_scale"] = shift_scale;
+  else j["vdw"]["shift_scale"] = to_string(shift_scale_mode);
+  json sched = json::array();
+  for (const auto& st : schedule) sched.push_back({st.time_s, st.amplitude_d});
+  j["drive"] = {{"amplitude_d", amplitude_d}, {"frequency", frequency}, {"gravity", gravity}, {"schedule", sched}};
+  j["init"] = {{"mode", to_string(init_mode)}, {"speed", init_speed}, {"positions_d", rows(positions_d)},
+               {"velocities", rows(velocities)}};
+  j["run"] = {{"dt", dt}, {"steps", steps}, {"seed", seed}, {"thermo_every", thermo_every},
+              {"snapshot_every", snapshot_every}, {"checkpoint_every", checkpoint_every}, {"skin_d", skin_d}};
+  return j.dump();
+}
+
+std::string Scene::hash() const { return fnv1a_hex(canonical_json()); }
+
+}  // namespace vdwgran

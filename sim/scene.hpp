@@ -1,0 +1,85 @@
+// What the user asked for: the scene file (CONTRACT.md "Scene file"), validated once.
+// Lengths with the suffix _d are in units of the particle diameter; everything else is SI.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vdwgran {
+
+enum class VdwModel { shifted, hamaker, off };
+enum class ShiftScaleMode { number, energy, paper_printed };
+enum class InitMode { gas, explicit_state };
+
+struct ScheduleStep {
+  double time_s;
+  double amplitude_d;
+};
+
+struct Scene {
+  std::string source = "<scene>";  // file name, for error messages
+
+  // [particles]
+  double diameter = 70e-6;  // m
+  double density = 8900.0;  // kg/m^3
+  double filling_fraction = 0.20;
+  long count = 0;              // > 0 when given instead of filling_fraction
+  bool count_given = false;    // exactly one of count / filling_fraction decides N
+
+  // [box]
+  std::array<double, 3> size_d{160.0, 20.0, 18.5};
+
+  // [contact]
+  double stiffness = 0.5;  // N/m
+  double restitution = 0.9;
+
+  // [vdw]
+  VdwModel vdw_model = VdwModel::shifted;
+  double hamaker = 8.0e-20;  // J
+  double cutoff_d = 0.25;
+  double saturation = 1e-9;  // m
+  double shift_c = 8.0;
+  ShiftScaleMode shift_scale_mode = ShiftScaleMode::number;
+  double shift_scale = 3.125e5;  // H_shift / H when mode == number
+
+  // [drive]
+  double amplitude_d = 0.46;
+  double frequency = 50.0;  // Hz
+  double gravity = 0.0;     // m/s^2 along -z
+  std::vector<ScheduleStep> schedule;
+
+  // [init]
+  InitMode init_mode = InitMode::gas;
+  double init_speed = 0.0;  // m/s r.m.s.; 0 means 2 pi nu A
+  std::vector<std::array<double, 3>> positions_d;
+  std::vector<std::array<double, 3>> velocities;
+
+  // [run]
+  double dt = 1e-6;  // s
+  long steps = 100000000;
+  std::uint64_t seed = 1;
+  long thermo_every = 10000;
+  long snapshot_every = 1000000;
+  long checkpoint_every = 10000000;
+  double skin_d = 0.3;  // Verlet skin; changes summation order, not the physics
+
+  // The resolved scene as TOML, every default written out (the run directory's scene.toml).
+  std::string to_toml() const;
+  // Sorted keys, shortest round-trip floats, integers distinct from floats: the hashed form.
+  std::string canonical_json() const;
+  std::string hash() const;
+};
+
+// Parses and validates a scene file; `overrides` are "key.path=value" strings (--set),
+// applied before validation. Throws InputError naming the file, key, value and range.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene parse_scene_text(const std::string& text, const std::string& source,
+                       const std::vector<std::string>& overrides = {});
+
+const char* to_string(VdwModel m);
+const char* to_string(ShiftScaleMode m);
+const char* to_string(InitMode m);
+
+}  // namespace vdwgran

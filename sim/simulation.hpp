@@ -1,0 +1,74 @@
+// The simulation: state + force laws + neighbour list + walls, advanced by velocity Verlet.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/drive.hpp"
+#include "sim/neighbour.hpp"
+#include "sim/params.hpp"
+#include "sim/scene.hpp"
+#include "sim/state.hpp"
+
+namespace vdwgran {
+
+// Totals at one step (the rows of /observables). Energies in J.
+struct Thermo {
+  long step;
+  double time;
+  double kinetic_energy, contact_energy, vdw_energy, gravity_energy;
+  double wall_work, dissipated_energy;
+  double balance_residual;  // E(t) - E(0) - (W - D): zero up to integration error
+  std::uint64_t contacts, collisions, wall_collisions;
+  double wall_z, amplitude_d;
+  double max_overlap_d;  // largest pair overlap / d
+};
+
+class Simulation {
+ public:
+  // Builds the initial state the scene asks for (seeded gas or explicit) and evaluates the
+  // forces at t = 0.
+  explicit Simulation(const Scene& scene);
+  // Continues from a saved state (resume): forces and books come from `state`.
+  Simulation(const Scene& scene, State state, const State& list_reference,
+             const std::vector<std::uint8_t>& touching, long list_builds, double initial_energy);
+
+  // One velocity-Verlet step; `with_energy` also evaluates the potential energies (thermo).
+  void step(bool with_energy);
+  // The totals at the current step; requires the last evaluation to have had with_energy.
+  Thermo thermo() const;
+  // Raises SimulationError naming the step, particle and quantity when the state is invalid.
+  void check_state() const;
+
+  const State& state() const { return state_; }
+  const Scene& scene() const { return scene_; }
+  const Derived& derived() const { return derived_; }
+  const NeighbourList& neighbours() const { return list_; }
+  double time() const { return double(state_.step) * scene_.dt; }
+  double initial_energy() const { return initial_energy_; }
+  // FNV-1a of step, positions and velocities: the state's fingerprint in tests and logs.
+  std::string state_hash() const;
+
+ private:
+  enum class Pass { initial, step };
+  void kick_drift();
+  void evaluate(Pass pass, bool with_energy);
+  template <class Vdw, bool kEnergy>
+  void evaluate_with(const Vdw& vdw, Pass pass);
+  double mechanical_energy() const;
+
+  Scene scene_;
+  Derived derived_;
+  Drive drive_;
+  State state_;
+  NeighbourList list_;
+  WallState walls_{};
+  double initial_energy_ = 0;
+  bool energies_current_ = false;
+  // Scratch: predicted velocities for the dashpots, per-particle energies for thermo.
+  std::vector<double> pvx_, pvy_, pvz_;
+  std::vector<double> u_contact_, u_vdw_, overlap_;
+  std::vector<std::uint32_t> contacts_;
+};
+
+}  // namespace vdwgran

@@ -1,0 +1,7 @@
+find_package(GTest REQUIRED)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/CMakeLists.txt)
+  add_subdirectory(analysis)
+endif()
