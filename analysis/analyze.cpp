@@ -1,0 +1,343 @@
+#include "analysis/analyze.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "analysis/h5md_io.hpp"
+#include "analysis/summary.hpp"
+#include "sim/error.hpp"
+
+namespace vdwgran::analysis {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+long long parse_index(const std::string& text, const std::string& spec) {
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) {
+    throw InputError("--frames '" + spec + "': '" + text +
+                     "' is not an integer (allowed: FIRST:LAST, inclusive frame indices, "
+                     "negative from the end)");
+  }
+  return v;
+}
+
+void require(bool ok, const std::string& option, double value, const std::string& allowed) {
+  if (!ok) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "%g", value);
+    throw InputError(option + " = " + buffer + " is not allowed (" + allowed + ")");
+  }
+}
+
+std::vector<double> sum_rows(const std::vector<FrameRecord>& frames,
+                             std::vector<double> FrameHistograms::*member) {
+  std::vector<double> total;
+  for (const FrameRecord& f : frames) {
+    const std::vector<double>& row = f.histograms.*member;
+    if (total.empty()) total.assign(row.size(), 0.0);
+    if (row.size() != total.size()) continue;
+    for (std::size_t k = 0; k < row.size(); ++k) total[k] += row[k];
+  }
+  return total;
+}
+
+// The profile rolled so that the centre of its excess density (circular mean over the
+// periodic x direction) sits in the middle bin: a plug that drifts along x averages sharp.
+std::vector<double> centred(const std::vector<double>& p) {
+  const int n = static_cast<int>(p.size());
+  double mean = 0.0;
+  for (double v : p) mean += v / n;
+  double c = 0.0, s = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double excess = std::max(0.0, p[k] - mean);
+    c += excess * std::cos(2.0 * kPi * (k + 0.5) / n);
+    s += excess * std::sin(2.0 * kPi * (k + 0.5) / n);
+  }
+  if (c == 0.0 && s == 0.0) return p;
+  double centre = std::atan2(s, c) / (2.0 * kPi) * n - 0.5;  // in bins
+  if (centre < 0.0) centre += n;
+  const int shift = static_cast<int>(std::lround(n / 2 - centre));
+  std::vector<double> out(n);
+  for (int k = 0; k < n; ++k) out[((k + shift) % n + n) % n] = p[k];
+  return out;
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string part = path + ".part";
+  {
+    std::ofstream out(part, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path + ": cannot write (check the directory exists and is writable)");
+    out << text;
+    if (!out) throw InputError(path + ": write failed");
+  }
+  fs::rename(part, path);
+}
+
+}  // namespace
+
+FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames) {
+  const long long n = static_cast<long long>(n_frames);
+  if (n == 0) throw InputError("the trajectory has no frames");
+  if (spec.empty()) return FrameRange{n_frames / 2, n_frames - 1};
+  const std::size_t colon = spec.find(':');
+  std::string a = spec, b = spec;
+  if (colon != std::string::npos) {
+    a = spec.substr(0, colon);
+    b = spec.substr(colon + 1);
+  }
+  long long first = a.empty() ? 0 : parse_index(a, spec);
+  long long last = b.empty() ? n - 1 : parse_index(b, spec);
+  if (first < 0) first += n;
+  if (last < 0) last += n;
+  if (first < 0 || first >= n || last < 0 || last >= n || first > last) {
+    throw InputError("--frames '" + spec + "' selects no frames of the " + std::to_string(n) +
+                     " in the trajectory (allowed: FIRST:LAST with 0 <= FIRST <= LAST < " +
+                     std::to_string(n) + ", negative from the end)");
+  }
+  return FrameRange{static_cast<std::size_t>(first), static_cast<std::size_t>(last)};
+}
+
+void validate(const AnalysisOptions& o) {
+  const PhaseThresholds& t = o.phase;
+  require(o.rc_d > 0.0 && o.rc_d < 5.0, "--rc", o.rc_d, "0 < rc < 5, in units of d");
+  require(t.local_radius_d >= 1.0 && t.local_radius_d < 5.0, "--local-radius", t.local_radius_d,
+          "1 <= radius < 5, in units of d");
+  require(o.rdf_r_max_d >= 0.0, "--rdf-rmax", o.rdf_r_max_d, ">= 0 d; 0 skips g(r)");
+  require(o.rdf_dr_d > 0.0 && o.rdf_dr_d <= 1.0, "--rdf-dr", o.rdf_dr_d, "0 < dr <= 1 d");
+  require(t.profile_bin_d > 0.0, "--profile-bin", t.profile_bin_d, "> 0 d");
+  for (auto [name, v] : {std::pair{"--dense-phi", t.dense_local_phi}, {"--plug-phi", t.plug_phi},
+                         {"--gas-phi", t.gas_phi}, {"--liquid-phi", t.liquid_local_phi},
+                         {"--cluster-fraction", t.cluster_fraction},
+                         {"--pc-fraction", t.pc_crystalline_fraction}}) {
+    require(v >= 0.0 && v <= 1.0, name, v, "0..1");
+  }
+  require(t.solid_bond_threshold > -1.0 && t.solid_bond_threshold < 1.0, "--solid-bond",
+          t.solid_bond_threshold, "-1 < threshold < 1");
+  require(t.min_solid_bonds >= 1, "--min-solid-bonds", t.min_solid_bonds, ">= 1");
+  require(o.q_bins >= 2 && o.q_bins <= 10000, "--q-bins", o.q_bins, "2..10000");
+}
+
+AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOptions& options,
+                                  FrameRange range, std::size_t stride, double diameter,
+                                  const std::string& diameter_source) {
+  validate(options);
+  const TrajectoryHeader& hd = reader.header();
+  if (!(diameter > 0.0) || !std::isfinite(diameter)) {
+    throw InputError(hd.path + ": the particle diameter must be > 0, got " +
+                     std::to_string(diameter));
+  }
+  if (stride == 0) throw InputError("--stride must be >= 1, got 0");
+
+  AnalysisReport r;
+  r.input_path = hd.path;
+  r.scene_hash = hd.scene_hash;
+  r.creator = hd.creator;
+  r.diameter_m = diameter;
+  r.diameter_source = diameter_source;
+  r.n_particles = hd.n_particles;
+  r.n_frames_in_file = hd.n_frames;
+  r.boundary = hd.boundary;
+  r.derived = hd.derived;
+  r.options = options;
+  r.first = range.first;
+  r.last = range.last;
+  r.stride = stride;
+
+  std::optional<RdfHistogram> rdf;
+  std::vector<double> seconds;
+  Positions positions(hd.n_particles);
+  for (std::size_t frame = range.first; frame <= range.last; frame += stride) {
+    const std::array<double, 3> edges = reader.edges(frame);
+    Box box;
+    for (int k = 0; k < 3; ++k) {
+      box.length[k] = edges[k] / diameter;
+      box.periodic[k] = hd.periodic[k];
+    }
+    const std::vector<double> raw = reader.positions(frame);
+    for (std::size_t i = 0; i < hd.n_particles; ++i) {
+      const Vec3 p{raw[3 * i] / diameter, raw[3 * i + 1] / diameter, raw[3 * i + 2] / diameter};
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        throw InputError(hd.path + ": frame " + std::to_string(frame) + " particle " +
+                         std::to_string(i) + " has a non-finite position");
+      }
+      positions[i] = box.wrap(p);
+    }
+    if (!rdf && options.rdf_r_max_d > 0.0) {
+      r.rdf_r_max_used = std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
+      rdf.emplace(r.rdf_r_max_used, options.rdf_dr_d);
+      r.rdf_r_max_used = rdf->r_max();
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (box.periodic[k] && !(std::max(options.rc_d, options.phase.local_radius_d) <
+                               0.5 * box.length[k])) {
+        throw InputError(hd.path + ": box edge " + std::to_string(k) + " is only " +
+                         std::to_string(box.length[k]) +
+                         " d; the neighbour radii need more than twice --rc and --local-radius");
+      }
+    }
+
+    const auto start = std::chrono::steady_clock::now();
+    FrameAnalysis a = analyze_frame(box, positions, options, rdf ? &*rdf : nullptr);
+    const double dt =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    seconds.push_back(dt);
+
+    FrameRecord rec;
+    rec.index = frame;
+    rec.step = hd.steps[frame];
+    if (!hd.times.empty()) rec.time = hd.times[frame];
+    rec.metrics = a.metrics;
+    rec.evidence = a.evidence;
+    rec.phase = a.phase;
+    rec.histograms = a.histograms;
+    rec.seconds = dt;
+    r.frames.push_back(std::move(rec));
+    r.box = box;
+    r.last_frame = std::move(a);
+    if (frame + stride < frame) break;  // overflow guard
+  }
+
+  // Frame averages.
+  const double qw = 1.0 / options.q_bins;
+  r.q6 = to_density(sum_rows(r.frames, &FrameHistograms::q6), qw);
+  r.q6_dense = to_density(sum_rows(r.frames, &FrameHistograms::q6_dense), qw);
+  r.q4 = to_density(sum_rows(r.frames, &FrameHistograms::q4), qw);
+  r.q4_dense = to_density(sum_rows(r.frames, &FrameHistograms::q4_dense), qw);
+  r.z = to_density(sum_rows(r.frames, &FrameHistograms::z), 1.0);
+  r.z_dense = to_density(sum_rows(r.frames, &FrameHistograms::z_dense), 1.0);
+  const std::size_t nx = r.frames.front().histograms.x_profile.size();
+  r.x_profile.assign(nx, 0.0);
+  r.x_profile_centred.assign(nx, 0.0);
+  int profiles = 0;
+  for (const FrameRecord& f : r.frames) {
+    if (f.histograms.x_profile.size() != nx) continue;
+    const std::vector<double> c = centred(f.histograms.x_profile);
+    for (std::size_t k = 0; k < nx; ++k) {
+      r.x_profile[k] += f.histograms.x_profile[k];
+      r.x_profile_centred[k] += c[k];
+    }
+    ++profiles;
+  }
+  for (std::size_t k = 0; k < nx; ++k) {
+    r.x_profile[k] /= profiles;
+    r.x_profile_centred[k] /= profiles;
+    r.x_bin_centres_d.push_back((k + 0.5) * r.box.length[0] / nx);
+  }
+  if (rdf) r.rdf = normalise_rdf(*rdf, r.box, hd.n_particles, options.rdf_normalisation);
+  r.q6_peaks_dense = find_peaks(r.q6_dense, 0.0, 1.0, options.peaks);
+  r.q6_peaks_all = find_peaks(r.q6, 0.0, 1.0, options.peaks);
+
+  // Phase: the most frequent frame label; a tie goes to the label seen last.
+  std::map<std::string, std::size_t> latest;
+  for (std::size_t k = 0; k < r.frames.size(); ++k) {
+    ++r.phase_counts[r.frames[k].phase.label];
+    latest[r.frames[k].phase.label] = k;
+  }
+  long long best = -1;
+  for (const auto& [label, count] : r.phase_counts) {
+    const long long c = static_cast<long long>(count);
+    if (c > best || (c == best && latest[label] > latest[r.phase])) {
+      best = c;
+      r.phase = label;
+    }
+  }
+
+  FrameMetrics& m = r.mean;
+  const double nf = static_cast<double>(r.frames.size());
+  for (const FrameRecord& f : r.frames) {
+    m.dense_fraction += f.metrics.dense_fraction / nf;
+    m.crystalline_fraction += f.metrics.crystalline_fraction / nf;
+    m.dense_crystalline_fraction += f.metrics.dense_crystalline_fraction / nf;
+    m.mean_z += f.metrics.mean_z / nf;
+    m.mean_z_dense += f.metrics.mean_z_dense / nf;
+    m.mean_q6 += f.metrics.mean_q6 / nf;
+    m.mean_q6_dense += f.metrics.mean_q6_dense / nf;
+    m.mean_local_phi += f.metrics.mean_local_phi / nf;
+  }
+  std::vector<double> sorted = seconds;
+  std::sort(sorted.begin(), sorted.end());
+  r.median_frame_seconds = sorted[sorted.size() / 2];
+  return r;
+}
+
+AnalyzeResult run_analyze(const AnalyzeRequest& q) {
+  fs::path input(q.input);
+  if (q.input.empty()) throw InputError("analyze: no input given (TRAJ.h5 or RUNDIR)");
+  if (fs::is_directory(input)) {
+    input /= "traj.h5";
+    if (!fs::exists(input)) {
+      throw InputError(q.input + ": directory has no traj.h5 (expected a run directory or an "
+                                 "H5MD file)");
+    }
+  } else if (!fs::exists(input)) {
+    throw InputError(q.input + ": no such file or directory");
+  }
+
+  AnalyzeResult out;
+  fs::path analysis_path;
+  if (q.output.empty()) {
+    analysis_path = input.parent_path() / "analysis.h5";
+  } else if (fs::path(q.output).extension() == ".h5") {
+    analysis_path = q.output;
+  } else {
+    fs::create_directories(q.output);
+    analysis_path = fs::path(q.output) / "analysis.h5";
+  }
+  if (analysis_path.has_parent_path() && !fs::is_directory(analysis_path.parent_path())) {
+    throw InputError("-o " + q.output + ": directory " + analysis_path.parent_path().string() +
+                     " does not exist");
+  }
+  const fs::path summary_path =
+      q.summary.empty() ? analysis_path.parent_path() / "summary.json" : fs::path(q.summary);
+  if (fs::weakly_canonical(analysis_path) == fs::weakly_canonical(input)) {
+    throw InputError("-o " + analysis_path.string() + " would overwrite the input");
+  }
+
+  H5mdReader reader(input.string(), q.group);
+  const TrajectoryHeader& hd = reader.header();
+  double diameter = 0.0;
+  std::string source;
+  if (q.diameter) {
+    diameter = *q.diameter;
+    source = "command line";
+  } else if (hd.diameter_m) {
+    diameter = *hd.diameter_m;
+    source = "file";
+  } else {
+    throw InputError(input.string() +
+                     ": no /parameters/derived attribute diameter; pass --diameter D (the "
+                     "particle diameter in the units of the stored positions, m for vdwgran)");
+  }
+  if (!(diameter > 0.0) || !std::isfinite(diameter)) {
+    throw InputError((source == "file" ? input.string() + ": /parameters/derived/diameter"
+                                       : std::string("--diameter")) +
+                     " = " + std::to_string(diameter) + " is not allowed (must be > 0)");
+  }
+  const FrameRange range = parse_frame_range(q.frames, hd.n_frames);
+  out.report = analyze_trajectory(reader, q.options, range, q.stride, diameter, source);
+
+  const std::string part = analysis_path.string() + ".part";
+  write_analysis_h5(part, out.report);
+  fs::rename(part, analysis_path);
+  write_text_atomically(summary_path.string(), summary_json(out.report).dump(1) + "\n");
+  out.analysis_path = analysis_path.string();
+  out.summary_path = summary_path.string();
+  return out;
+}
+
+}  // namespace vdwgran::analysis

@@ -1,0 +1,58 @@
+// The result of analysing a trajectory: what analysis.h5 and summary.json are written from.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "analysis/frame_analysis.hpp"
+#include "analysis/histogram.hpp"
+#include "analysis/rdf.hpp"
+
+namespace vdwgran::analysis {
+
+inline constexpr int kSchemaVersion = 1;
+
+struct FrameRecord {
+  std::size_t index = 0;  // in the trajectory
+  std::int64_t step = 0;
+  std::optional<double> time;  // s
+  FrameMetrics metrics;
+  PhaseEvidence evidence;
+  PhaseDecision phase;
+  FrameHistograms histograms;
+  double seconds = 0.0;  // wall time of analyze_frame
+};
+
+struct AnalysisReport {
+  std::string input_path;
+  std::optional<std::string> scene_hash;
+  std::string creator;                  // /h5md/creator name and version
+  double diameter_m = 0.0;
+  std::string diameter_source;          // "file" (/parameters/derived) or "command line"
+  std::size_t n_particles = 0;
+  std::size_t n_frames_in_file = 0;
+  Box box;                              // in units of d (last analysed frame)
+  std::array<std::string, 3> boundary;
+  std::map<std::string, double> derived;  // /parameters/derived scalars, as stored
+  AnalysisOptions options;
+  double rdf_r_max_used = 0.0;          // d, after the box limits
+  std::size_t first = 0, last = 0, stride = 1;
+  std::vector<FrameRecord> frames;
+
+  // Frame averages: histograms as densities, the x profile as filling fraction.
+  std::vector<double> q6, q6_dense, q4, q4_dense, z, z_dense;
+  std::vector<double> x_profile, x_profile_centred, x_bin_centres_d;
+  Rdf rdf;
+  std::vector<Peak> q6_peaks_dense, q6_peaks_all;
+  std::string phase;                    // the most frequent frame label (ties: latest)
+  std::map<std::string, int> phase_counts;
+  FrameMetrics mean;                    // frame average of the metrics (counts rounded)
+
+  FrameAnalysis last_frame;             // per-particle arrays of the last analysed frame
+  double median_frame_seconds = 0.0;
+};
+
+}  // namespace vdwgran::analysis

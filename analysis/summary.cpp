@@ -1,0 +1,137 @@
+#include "analysis/summary.hpp"
+
+namespace vdwgran::analysis {
+
+using nlohmann::json;
+
+namespace {
+
+json thresholds_json(const AnalysisOptions& o) {
+  const PhaseThresholds& t = o.phase;
+  return json{{"rc_d", o.rc_d},
+              {"local_radius_d", t.local_radius_d},
+              {"dense_local_phi", t.dense_local_phi},
+              {"profile_bin_d", t.profile_bin_d},
+              {"plug_phi", t.plug_phi},
+              {"gas_phi", t.gas_phi},
+              {"cluster_fraction", t.cluster_fraction},
+              {"pc_crystalline_fraction", t.pc_crystalline_fraction},
+              {"liquid_local_phi", t.liquid_local_phi},
+              {"solid_bond_threshold", t.solid_bond_threshold},
+              {"min_solid_bonds", t.min_solid_bonds}};
+}
+
+const char* kRules =
+    "per frame, in order: cluster if the largest contact cluster (bonds < rc_d) holds >= "
+    "cluster_fraction of the particles and wraps around x; else coexistence if some x-profile "
+    "bin has phi >= plug_phi and some bin phi <= gas_phi, then PC-gas if the crystalline "
+    "fraction of the dense particles (local phi >= dense_local_phi) is >= "
+    "pc_crystalline_fraction, else RCP-gas; else liquid if the mean local phi >= "
+    "liquid_local_phi, else homogeneous-gas. Crystalline: >= min_solid_bonds neighbours with "
+    "normalised q6.q6* > solid_bond_threshold. The run's label is the most frequent frame "
+    "label (ties: the one seen last).";
+
+}  // namespace
+
+json summary_json(const AnalysisReport& r) {
+  json frames_steps = json::array(), frames_times = json::array();
+  json ts_phase = json::array(), ts_dense = json::array(), ts_xtal = json::array(),
+       ts_xtal_dense = json::array(), ts_z = json::array(), ts_z_dense = json::array(),
+       ts_cluster = json::array();
+  for (const FrameRecord& f : r.frames) {
+    frames_steps.push_back(f.step);
+    frames_times.push_back(f.time ? json(*f.time) : json(nullptr));
+    ts_phase.push_back(f.phase.label);
+    ts_dense.push_back(f.metrics.dense_fraction);
+    ts_xtal.push_back(f.metrics.crystalline_fraction);
+    ts_xtal_dense.push_back(f.metrics.dense_crystalline_fraction);
+    ts_z.push_back(f.metrics.mean_z);
+    ts_z_dense.push_back(f.metrics.mean_z_dense);
+    ts_cluster.push_back(f.evidence.largest_cluster_fraction);
+  }
+  json peaks = json::array(), peaks_detail = json::array(), peaks_all = json::array();
+  for (const Peak& p : r.q6_peaks_dense) {
+    peaks.push_back(p.position);
+    peaks_detail.push_back({{"q6", p.position}, {"density", p.height}});
+  }
+  for (const Peak& p : r.q6_peaks_all) peaks_all.push_back(p.position);
+  json z_values = json::array();
+  for (int z = 0; z <= r.options.z_max; ++z) z_values.push_back(z);
+
+  json j;
+  j["schema"] = kSchemaVersion;
+  j["creator"] = "vdwgran analyze";
+  j["input"] = r.input_path;
+  j["input_creator"] = r.creator;
+  j["scene_hash"] = r.scene_hash ? json(*r.scene_hash) : json(nullptr);
+  j["N"] = r.n_particles;
+  j["diameter_m"] = r.diameter_m;
+  j["diameter_source"] = r.diameter_source;
+  j["lengths"] = "in units of the particle diameter d";
+  j["box_d"] = {r.box.length[0], r.box.length[1], r.box.length[2]};
+  j["boundary"] = {r.boundary[0], r.boundary[1], r.boundary[2]};
+  j["parameters"] = r.derived;
+  j["rc_d"] = r.options.rc_d;
+  j["phase"] = r.phase;
+  j["phase_counts"] = r.phase_counts;
+  j["phase_rules"] = kRules;
+  j["thresholds"] = thresholds_json(r.options);
+  j["dense_fraction"] = r.mean.dense_fraction;
+  j["crystalline_fraction"] = {{"dense", r.mean.dense_crystalline_fraction},
+                               {"overall", r.mean.crystalline_fraction}};
+  j["mean_Z"] = r.mean.mean_z;
+  j["mean_Z_dense"] = r.mean.mean_z_dense;
+  j["mean_q6"] = r.mean.mean_q6;
+  j["mean_q6_dense"] = r.mean.mean_q6_dense;
+  j["mean_local_phi"] = r.mean.mean_local_phi;
+  j["q6_peaks"] = peaks;
+  j["q6_peaks_detail"] = peaks_detail;
+  j["q6_peaks_all"] = peaks_all;
+  j["peak_finding"] = {{"of", "frame-averaged q6 density of the dense particles"},
+                       {"gaussian_sigma_bins", r.options.peaks.smoothing_bins},
+                       {"min_relative_height", r.options.peaks.min_relative_height}};
+  j["frames"] = {{"first", r.first},     {"last", r.last},
+                 {"stride", r.stride},   {"count", r.frames.size()},
+                 {"in_file", r.n_frames_in_file}, {"steps", frames_steps},
+                 {"times", frames_times}};
+  j["histograms"] = {{"q_edges", bin_edges(r.options.q_bins, 0.0, 1.0)},
+                     {"q6", r.q6},
+                     {"q6_dense", r.q6_dense},
+                     {"q4", r.q4},
+                     {"q4_dense", r.q4_dense},
+                     {"z_values", z_values},
+                     {"z", r.z},
+                     {"z_dense", r.z_dense},
+                     {"contents", "frame-averaged probability densities; q bins on [0,1] "
+                                  "(last bin closed), Z one bin per integer (last bin "
+                                  "collects Z >= z_max)"}};
+  j["rdf"] = {{"normalisation", r.rdf.normalisation},
+              {"volume_d3", r.rdf.volume},
+              {"slab_thickness_d", r.rdf.slab_thickness},
+              {"dr_d", r.options.rdf_dr_d},
+              {"r_max_d", r.rdf_r_max_used},
+              {"r_d", r.rdf.r_mid},
+              {"g", r.rdf.g}};
+  j["x_profile"] = {{"bin_centres_d", r.x_bin_centres_d},
+                    {"bin_width_d", r.x_bin_centres_d.empty()
+                                        ? 0.0
+                                        : r.box.length[0] / r.x_bin_centres_d.size()},
+                    {"phi", r.x_profile},
+                    {"phi_centred", r.x_profile_centred},
+                    {"contents", "filling fraction per x bin (full Ly x Lz cross section), "
+                                 "frame average; phi_centred rolls each frame so its densest "
+                                 "region is in the middle bin first"}};
+  j["time_series"] = {{"step", frames_steps},
+                      {"time", frames_times},
+                      {"phase", ts_phase},
+                      {"dense_fraction", ts_dense},
+                      {"crystalline_fraction", ts_xtal},
+                      {"dense_crystalline_fraction", ts_xtal_dense},
+                      {"mean_Z", ts_z},
+                      {"mean_Z_dense", ts_z_dense},
+                      {"largest_cluster_fraction", ts_cluster}};
+  j["timing"] = {{"median_frame_seconds", r.median_frame_seconds}, {"threads", 1}};
+  return j;
+}
+
+}  // namespace vdwgran::analysis
