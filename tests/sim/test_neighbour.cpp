@@ -1,0 +1,60 @@
+// The Verlet list against a brute-force O(N^2) search, periodic images included.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "sim/neighbour.hpp"
+#include "test_helpers.hpp"
+
+namespace vdwgran {
+namespace {
+
+std::set<std::uint32_t> brute_force(const State& s, std::size_t i, const PeriodicBox& box, double rc) {
+  std::set<std::uint32_t> out;
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    if (j == i) continue;
+    // All 9 periodic images in x and y, not the minimum-image shortcut.
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        double dx = s.x[j] + a * box.lx - s.x[i], dy = s.y[j] + b * box.ly - s.y[i], dz = s.z[j] - s.z[i];
+        if (dx * dx + dy * dy + dz * dz < rc * rc) out.insert(std::uint32_t(j));
+      }
+  }
+  return out;
+}
+
+TEST(Neighbour, EqualsBruteForceAfterManyStepsAndRebuilds) {
+  // A small dense box so that many pairs cross the periodic sides.
+  Scene sc = test::scene("[particles]\nfilling_fraction = 0.25\n[box]\nsize_d = [8.0, 7.0, 6.0]\n"
+                         "[drive]\namplitude_d = 0.5\n[init]\nspeed = 0.05\n");
+  Simulation sim(sc);
+  const PeriodicBox box{sim.derived().box[0], sim.derived().box[1]};
+  const double reach = sim.derived().reach;
+  int checks = 0;
+  for (int k = 1; k <= 3000; ++k) {
+    sim.step(false);
+    if (k % 250) continue;
+    const State& s = sim.state();
+    // (1) A fresh build holds exactly the pairs within reach + skin.
+    NeighbourList fresh(box, reach, sc.skin_d * sc.diameter);
+    fresh.build(s);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      std::set<std::uint32_t> listed(fresh.neighbours(i), fresh.neighbours(i) + fresh.count(i));
+      ASSERT_EQ(listed.size(), fresh.count(i)) << "duplicate entries for particle " << i;
+      ASSERT_EQ(listed, brute_force(s, i, box, fresh.cutoff())) << "particle " << i << " at step " << k;
+    }
+    // (2) The running list, built steps ago, still holds every pair within reach.
+    const NeighbourList& running = sim.neighbours();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      std::set<std::uint32_t> listed(running.neighbours(i), running.neighbours(i) + running.count(i));
+      for (std::uint32_t j : brute_force(s, i, box, reach)) ASSERT_TRUE(listed.count(j)) << i << "-" << j;
+    }
+    ++checks;
+  }
+  EXPECT_EQ(checks, 12);
+  EXPECT_GT(sim.neighbours().builds(), 20) << "the test must cross many rebuilds";
+}
+
+}  // namespace
+}  // namespace vdwgran
