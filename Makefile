@@ -1,0 +1,53 @@
+# vdwgran: build, test and rebuild the paper's figures.
+#   make demo    install what is missing, build, rebuild one figure at the default scale
+#   make test    install what is missing, build, run the whole CTest suite
+#   make help    everything else
+PYTHON ?= /usr/bin/python3
+BUILD  ?= build
+JOBS   ?= $(shell nproc 2>/dev/null || echo 2)
+SCALE  ?= quick
+LAUNCH ?=
+VDWGRAN := $(BUILD)/vdwgran
+
+DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgsl-dev libtomlplusplus-dev \
+  libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
+  python3-numpy python3-scipy hdf5-tools
+
+.PHONY: all deps build test demo help clean
+all: build
+
+# Installs the Debian packages that are missing (needs root or sudo); does nothing when all are there.
+deps:
+	@missing=$$(for p in $(DEBIAN_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j$(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
+
+clean:
+	rm -rf $(BUILD)
+
+help:
+	@echo "make demo                 install, build, rebuild one figure at the default scale"
+	@echo "make test                 install, build, run all tests (CTest)"
+	@echo "make build | deps | clean"
+	@echo "variables: SCALE=smoke|quick|paper (default quick), LAUNCH='srun -n1 -c2', PYTHON, BUILD, JOBS"
+
+# The figure pipeline (fig1..fig7, figures, check, log, bench, ...) and the demo live in paper/.
+-include paper/pipeline.mk
+
+ifeq ($(wildcard paper/pipeline.mk),)
+demo: build
+	$(VDWGRAN) run sim/scenes/demo.toml -o $(BUILD)/demo-run
+	$(VDWGRAN) analyze $(BUILD)/demo-run
+endif
