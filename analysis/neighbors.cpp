@@ -17,9 +17,9 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
     double extent = box.length[k];
     lo[k] = 0.0;
     if (box.periodic[k]) {
-      if (!(cutoff < 0.5 * box.length[k])) {
+      if (!(cutoff <= 0.5 * box.length[k])) {
         throw std::invalid_argument("neighbour cutoff " + std::to_string(cutoff) +
-                                    " d is not below half the periodic box length " +
+                                    " d exceeds half the periodic box length " +
                                     std::to_string(box.length[k]) + " d");
       }
     } else if (!positions.empty()) {

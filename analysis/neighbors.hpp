@@ -19,7 +19,7 @@ struct Pair {
 
 class CellList {
  public:
-  // cutoff must be below half the box length along every periodic direction, so that at
+  // cutoff must not exceed half the box length along every periodic direction, so that at
   // most one image of a point lies within it (throws std::invalid_argument otherwise).
   CellList(const Box& box, const Positions& positions, double cutoff);
 

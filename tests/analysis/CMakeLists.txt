@@ -1,0 +1,61 @@
+# Tests of the structure analysis (issue 3): one GoogleTest binary per file, one add_test
+# each, plus end-to-end runs of `vdwgran analyze` when the executable target exists.
+find_package(GTest REQUIRED)
+set(VDWGRAN_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with h5py and numpy")
+
+add_library(analysis_test_support STATIC support.cpp)
+target_include_directories(analysis_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(analysis_test_support PUBLIC vdwgran_analysis)
+if(TARGET hdf5::hdf5)
+  target_link_libraries(analysis_test_support PRIVATE hdf5::hdf5)
+else()
+  target_include_directories(analysis_test_support PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(analysis_test_support PRIVATE ${HDF5_C_LIBRARIES})
+endif()
+
+set(H5PY_DIR ${CMAKE_CURRENT_BINARY_DIR}/h5py)
+set(H5PY_TRAJ ${H5PY_DIR}/traj.h5)
+
+foreach(name spherical_harmonics neighbors bond_order clusters rdf phase h5md_io timing)
+  add_executable(test_analysis_${name} test_${name}.cpp)
+  target_link_libraries(test_analysis_${name} PRIVATE analysis_test_support GSL::gsl
+                        GTest::gtest_main)
+  add_test(NAME analysis_${name} COMMAND test_analysis_${name})
+  set_tests_properties(analysis_${name} PROPERTIES LABELS unit TIMEOUT 120)
+endforeach()
+
+# A trajectory written by h5py, read by the library test and by the executable.
+add_test(NAME analysis_h5py_write
+         COMMAND ${CMAKE_COMMAND} -E env ${VDWGRAN_PYTHON}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/write_h5py_traj.py ${H5PY_TRAJ})
+set_tests_properties(analysis_h5py_write PROPERTIES LABELS unit FIXTURES_SETUP analysis_h5py)
+file(MAKE_DIRECTORY ${H5PY_DIR})
+set_tests_properties(analysis_h5md_io PROPERTIES FIXTURES_REQUIRED analysis_h5py
+                     ENVIRONMENT VDWGRAN_H5PY_TRAJ=${H5PY_TRAJ})
+
+if(TARGET vdwgran)
+  set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+  add_test(NAME analysis_cli_h5py
+           COMMAND $<TARGET_FILE:vdwgran> analyze ${H5PY_TRAJ} -o ${H5PY_DIR}/out
+                   --diameter 7e-5 --frames 0:-1)
+  set_tests_properties(analysis_cli_h5py PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED analysis_h5py FIXTURES_SETUP analysis_h5py_out)
+  add_test(NAME analysis_cli_h5py_summary
+           COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.py
+                   ${H5PY_DIR}/out/summary.json PC-gas)
+  set_tests_properties(analysis_cli_h5py_summary PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED analysis_h5py_out)
+  add_test(NAME analysis_cli_needs_diameter
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_TRAJ};-o;${H5PY_DIR}/nodiam"
+                   -DEXPECT_RC=2 -DEXPECT_TEXT=--diameter -P ${EXPECT})
+  set_tests_properties(analysis_cli_needs_diameter PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED analysis_h5py)
+  add_test(NAME analysis_cli_not_hdf5
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt;-o;${H5PY_DIR}/bad"
+                   -DEXPECT_RC=2 "-DEXPECT_TEXT=is not an HDF5 file" -P ${EXPECT})
+  set_tests_properties(analysis_cli_not_hdf5 PROPERTIES LABELS unit)
+  add_test(NAME analysis_cli_missing_input
+           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_DIR}/does_not_exist"
+                   -DEXPECT_RC=2 "-DEXPECT_TEXT=no such file" -P ${EXPECT})
+  set_tests_properties(analysis_cli_missing_input PROPERTIES LABELS unit)
+endif()

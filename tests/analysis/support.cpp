@@ -1,0 +1,252 @@
+#include "support.hpp"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "analysis/neighbors.hpp"
+
+namespace vdwgran::analysis::test {
+
+namespace {
+
+Configuration lattice(const std::vector<Vec3>& basis, Vec3 cell, std::array<int, 3> n) {
+  Configuration c;
+  c.box.length = {cell.x * n[0], cell.y * n[1], cell.z * n[2]};
+  c.box.periodic = {true, true, true};
+  for (int k = 0; k < n[2]; ++k) {
+    for (int j = 0; j < n[1]; ++j) {
+      for (int i = 0; i < n[0]; ++i) {
+        for (const Vec3& b : basis) {
+          c.positions.push_back(Vec3{(i + b.x) * cell.x, (j + b.y) * cell.y, (k + b.z) * cell.z});
+        }
+      }
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+Configuration fcc(int n) {
+  const double a = std::sqrt(2.0);
+  return lattice({{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}}, {a, a, a}, {n, n, n});
+}
+
+Configuration hcp(int nx, int ny, int nz) {
+  // A layers at z = 0, B layers at z = c/2 shifted by (a/2, a/(2 sqrt 3)), in cell units.
+  const double c = std::sqrt(8.0 / 3.0);
+  return lattice({{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 1.0 / 6.0, 0.5}, {0, 2.0 / 3.0, 0.5}},
+                 {1.0, std::sqrt(3.0), c}, {nx, ny, nz});
+}
+
+Configuration bcc(int n) {
+  const double a = 2.0 / std::sqrt(3.0);
+  return lattice({{0, 0, 0}, {0.5, 0.5, 0.5}}, {a, a, a}, {n, n, n});
+}
+
+Configuration sc(int n) { return lattice({{0, 0, 0}}, {1.0, 1.0, 1.0}, {n, n, n}); }
+
+std::array<std::array<double, 3>, 3> random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  double w = g(rng), x = g(rng), y = g(rng), z = g(rng);
+  const double s = std::sqrt(w * w + x * x + y * y + z * z);
+  w /= s, x /= s, y /= s, z /= s;
+  return {{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+           {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+           {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}}};
+}
+
+Vec3 rotate(const std::array<std::array<double, 3>, 3>& r, Vec3 v) {
+  return {r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z,
+          r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
+          r[2][0] * v.x + r[2][1] * v.y + r[2][2] * v.z};
+}
+
+Positions uniform_points(std::mt19937_64& rng, std::size_t n, double x0, double x1, double ly,
+                         double z0, double z1) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Positions p(n);
+  for (Vec3& v : p) v = {x0 + (x1 - x0) * u(rng), ly * u(rng), z0 + (z1 - z0) * u(rng)};
+  return p;
+}
+
+Positions random_sequential(std::mt19937_64& rng, const Box& box, std::size_t n,
+                            double min_distance, double x0, double x1, double z0, double z1,
+                            const Positions& existing) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Positions all = existing, added;
+  const double d2 = min_distance * min_distance;
+  for (std::size_t tries = 0; added.size() < n && tries < 200 * n; ++tries) {
+    const Vec3 p = box.wrap({x0 + (x1 - x0) * u(rng), box.length[1] * u(rng),
+                             z0 + (z1 - z0) * u(rng)});
+    bool ok = true;
+    for (const Vec3& q : all) {
+      const Vec3 d = box.minimum_image(q - p);
+      if (dot(d, d) < d2) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) {
+      all.push_back(p);
+      added.push_back(p);
+    }
+  }
+  return added;
+}
+
+Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size_t n, double x0,
+                                 double x1, double z0, double z1, int iterations) {
+  Positions p = uniform_points(rng, n, x0, x1, box.length[1], z0, z1);
+  std::vector<Vec3> force(n);
+  for (int it = 0; it < iterations; ++it) {
+    for (Vec3& f : force) f = {};
+    for (const Pair& b : find_pairs(box, p, 1.0)) {
+      const double push = (1.0 - b.distance) / std::max(b.distance, 1e-9);
+      force[b.i] = force[b.i] - push * b.separation;
+      force[b.j] = force[b.j] + push * b.separation;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      Vec3& v = p[i];
+      if (v.x < x0) force[i].x += x0 - v.x;
+      if (v.x > x1) force[i].x -= v.x - x1;
+      if (v.z < z0) force[i].z += z0 - v.z;
+      if (v.z > z1) force[i].z -= v.z - z1;
+      v = box.wrap(v + 0.25 * force[i]);
+    }
+  }
+  return p;
+}
+
+namespace {
+
+void check(herr_t s, const char* what) {
+  if (s < 0) throw std::runtime_error(std::string("test H5MD writer: ") + what);
+}
+
+hid_t group(hid_t loc, const char* name) {
+  return H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+}
+
+void dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims,
+             const void* data) {
+  hid_t space = dims.empty() ? H5Screate(H5S_SCALAR)
+                             : H5Screate_simple(int(dims.size()), dims.data(), nullptr);
+  hid_t d = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  H5Dclose(d);
+  H5Sclose(space);
+}
+
+void string_attribute(hid_t obj, const char* name, const std::vector<std::string>& values,
+                      bool scalar) {
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size() + 1);
+  std::string raw(width * values.size(), '\0');
+  for (std::size_t k = 0; k < values.size(); ++k) raw.replace(k * width, values[k].size(), values[k]);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, width);
+  const hsize_t n = values.size();
+  hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
+  hid_t a = H5Acreate2(obj, name, t, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, t, raw.data()), name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(t);
+}
+
+void double_attribute(hid_t obj, const char* name, double v) {
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(obj, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+void int_attribute(hid_t obj, const char* name, std::vector<int> v) {
+  const hsize_t n = v.size();
+  hid_t space = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
+  hid_t a = H5Acreate2(obj, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_INT, v.data()), name);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+}  // namespace
+
+void write_h5md(const H5mdFile& f) {
+  hid_t file = H5Fcreate(f.path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) throw std::runtime_error("cannot create " + f.path);
+  if (f.write_h5md_group) {
+    hid_t h = group(file, "h5md");
+    int_attribute(h, "version", {1, 1});
+    hid_t author = group(h, "author");
+    string_attribute(author, "name", {"test"}, true);
+    hid_t creator = group(h, "creator");
+    string_attribute(creator, "name", {"analysis-test"}, true);
+    string_attribute(creator, "version", {"0"}, true);
+    H5Gclose(creator);
+    H5Gclose(author);
+    H5Gclose(h);
+  }
+  hid_t particles = group(file, "particles");
+  hid_t all = group(particles, "all");
+  hid_t box = group(all, "box");
+  int_attribute(box, "dimension", {3});
+  std::vector<std::string> boundary;
+  for (int k = 0; k < 3; ++k) boundary.push_back(f.box.periodic[k] ? "periodic" : "none");
+  string_attribute(box, "boundary", boundary, false);
+  const std::size_t nf = f.frames.size();
+  const std::size_t n = nf > 0 ? f.frames[0].size() : 0;
+  std::vector<std::int64_t> steps(nf);
+  std::vector<double> times(nf);
+  for (std::size_t k = 0; k < nf; ++k) {
+    steps[k] = static_cast<std::int64_t>(k) * 1000;
+    times[k] = k * 1e-3;
+  }
+  const double edges[3] = {f.box.length[0] * f.diameter, f.box.length[1] * f.diameter,
+                           f.box.length[2] * f.diameter};
+  if (f.time_dependent_box) {
+    hid_t e = group(box, "edges");
+    std::vector<double> v;
+    for (std::size_t k = 0; k < nf; ++k) v.insert(v.end(), edges, edges + 3);
+    dataset(e, "step", H5T_NATIVE_INT64, {nf}, steps.data());
+    dataset(e, "time", H5T_NATIVE_DOUBLE, {nf}, times.data());
+    dataset(e, "value", H5T_NATIVE_DOUBLE, {nf, 3}, v.data());
+    H5Gclose(e);
+  } else {
+    dataset(box, "edges", H5T_NATIVE_DOUBLE, {3}, edges);
+  }
+  hid_t position = group(all, "position");
+  dataset(position, "step", H5T_NATIVE_INT64, {nf}, steps.data());
+  dataset(position, "time", H5T_NATIVE_DOUBLE, {nf}, times.data());
+  if (f.write_position_value) {
+    std::vector<double> v;
+    for (const Positions& frame : f.frames) {
+      for (const Vec3& p : frame) {
+        v.push_back(p.x * f.diameter);
+        v.push_back(p.y * f.diameter);
+        v.push_back(p.z * f.diameter);
+      }
+    }
+    dataset(position, "value", H5T_NATIVE_DOUBLE, {nf, n, 3}, v.data());
+  }
+  H5Gclose(position);
+  H5Gclose(box);
+  H5Gclose(all);
+  H5Gclose(particles);
+  hid_t parameters = group(file, "parameters");
+  string_attribute(parameters, "scene_hash", {f.scene_hash}, true);
+  string_attribute(parameters, "scene", {"[particles]\n"}, true);
+  hid_t derived = group(parameters, "derived");
+  if (f.write_diameter) double_attribute(derived, "diameter", f.diameter);
+  double_attribute(derived, "N", static_cast<double>(n));
+  double_attribute(derived, "amplitude_d", 0.5);
+  H5Gclose(derived);
+  H5Gclose(parameters);
+  H5Fclose(file);
+}
+
+}  // namespace vdwgran::analysis::test

@@ -1,0 +1,60 @@
+// Configurations with known answers for the analysis tests: perfect lattices, rotations,
+// random gases, a random dense packing, and a small H5MD writer (tests may use HDF5 directly).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "analysis/geometry.hpp"
+
+namespace vdwgran::analysis::test {
+
+struct Configuration {
+  Box box;
+  Positions positions;
+};
+
+// Lattices with nearest-neighbour distance 1 (= d) in fully periodic boxes of n cells.
+Configuration fcc(int n);                    // cubic cell a = sqrt(2), 4 atoms
+Configuration hcp(int nx, int ny, int nz);   // ideal c/a = sqrt(8/3), orthorhombic 4-atom cell
+Configuration bcc(int n);                    // a = 2/sqrt(3), 8 neighbours at 1
+Configuration sc(int n);                     // a = 1
+
+// Rotation matrix from a uniformly random unit quaternion.
+std::array<std::array<double, 3>, 3> random_rotation(std::mt19937_64& rng);
+Vec3 rotate(const std::array<std::array<double, 3>, 3>& r, Vec3 v);
+
+// Uniform random points (overlaps allowed) in [x0,x1) x [0,Ly) x [z0,z1].
+Positions uniform_points(std::mt19937_64& rng, std::size_t n, double x0, double x1, double ly,
+                         double z0, double z1);
+
+// Random sequential addition: up to n points at least min_distance apart (minimum image in
+// the box), in the region above; stops after max_tries.
+Positions random_sequential(std::mt19937_64& rng, const Box& box, std::size_t n,
+                            double min_distance, double x0, double x1, double z0, double z1,
+                            const Positions& existing = {});
+
+// A disordered dense packing: n random points in [x0,x1] x [0,Ly) x [z0,z1] relaxed by
+// steepest descent on harmonic overlaps (pairs at distance < 1, and the region's faces).
+Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size_t n, double x0,
+                                 double x1, double z0, double z1, int iterations);
+
+// Writes an H5MD 1.1 file laid out as the simulator writes it (SI units: positions and
+// edges are multiplied by diameter). frames: positions in d per frame.
+struct H5mdFile {
+  std::string path;
+  Box box;
+  std::vector<Positions> frames;
+  double diameter = 70e-6;
+  bool write_diameter = true;
+  bool write_h5md_group = true;
+  bool write_position_value = true;
+  bool time_dependent_box = false;
+  std::string scene_hash = "abc123";
+};
+void write_h5md(const H5mdFile& file);
+
+}  // namespace vdwgran::analysis::test

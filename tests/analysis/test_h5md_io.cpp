@@ -1,0 +1,217 @@
+// Reading H5MD files, the outputs of run_analyze, and bad input as InputError.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "analysis/analyze.hpp"
+#include "analysis/h5md_io.hpp"
+#include "sim/error.hpp"
+#include "support.hpp"
+
+namespace vdwgran::analysis {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("vdwgran_analysis_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+test::H5mdFile two_phase_file(const fs::path& path, int frames = 3) {
+  test::H5mdFile f;
+  f.path = path.string();
+  f.box.length = {40.0, 7.0 * std::sqrt(2.0), 10.0};
+  f.box.periodic = {true, true, false};
+  std::mt19937_64 rng(9);
+  Positions base;
+  const double a = std::sqrt(2.0);
+  const Vec3 basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 7; ++j)
+      for (int i = 0; i < 8; ++i)
+        for (const Vec3& b : basis) base.push_back(Vec3{0.2, 0.0, 0.8} + a * Vec3{i + b.x, j + b.y, k + b.z});
+  for (int t = 0; t < frames; ++t) {
+    Positions p = base;
+    const Positions gas = test::random_sequential(rng, f.box, 150, 1.3, 15.0, 37.0, 0.5, 9.5, p);
+    p.insert(p.end(), gas.begin(), gas.end());
+    f.frames.push_back(p);
+  }
+  return f;
+}
+
+std::string error_of(const AnalyzeRequest& q) {
+  try {
+    run_analyze(q);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(H5mdReader, ReadsHeaderBoxAndFrames) {
+  const fs::path dir = scratch("reader");
+  test::H5mdFile f = two_phase_file(dir / "traj.h5");
+  f.time_dependent_box = true;
+  test::write_h5md(f);
+  H5mdReader r(f.path);
+  const TrajectoryHeader& h = r.header();
+  EXPECT_EQ(h.n_frames, 3u);
+  EXPECT_EQ(h.n_particles, f.frames[0].size());
+  EXPECT_EQ(h.steps, (std::vector<std::int64_t>{0, 1000, 2000}));
+  EXPECT_TRUE(h.box_time_dependent);
+  EXPECT_EQ(h.boundary, (std::array<std::string, 3>{"periodic", "periodic", "none"}));
+  EXPECT_EQ(h.periodic, (std::array<bool, 3>{true, true, false}));
+  ASSERT_TRUE(h.diameter_m.has_value());
+  EXPECT_DOUBLE_EQ(*h.diameter_m, 70e-6);
+  EXPECT_EQ(h.scene_hash.value_or(""), "abc123");
+  EXPECT_DOUBLE_EQ(h.derived.at("amplitude_d"), 0.5);
+  EXPECT_NEAR(r.edges(2)[0], 40.0 * 70e-6, 1e-15);
+  const std::vector<double> p = r.positions(1);
+  EXPECT_NEAR(p[3], f.frames[1][1].x * 70e-6, 1e-15);
+}
+
+TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
+  const fs::path dir = scratch("run");
+  test::write_h5md(two_phase_file(dir / "traj.h5", 4));
+  AnalyzeRequest q;
+  q.input = dir.string();
+  q.frames = "0:-1";
+  const AnalyzeResult result = run_analyze(q);
+  EXPECT_EQ(result.analysis_path, (dir / "analysis.h5").string());
+  EXPECT_TRUE(fs::exists(dir / "analysis.h5"));
+  EXPECT_FALSE(fs::exists(dir / "analysis.h5.part"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json.part"));
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["schema"], 1);
+  EXPECT_EQ(j["phase"], "PC-gas");
+  EXPECT_EQ(j["frames"]["count"], 4);
+  EXPECT_EQ(j["frames"]["first"], 0);
+  EXPECT_EQ(j["frames"]["last"], 3);
+  EXPECT_EQ(j["scene_hash"], "abc123");
+  EXPECT_EQ(j["N"], 1494);
+  EXPECT_EQ(j["rdf"]["normalisation"], "slab");
+  EXPECT_GE(j["rdf"]["r_d"].back().get<double>(), 4.0);
+  EXPECT_EQ(j["histograms"]["q6"].size(), 100u);
+  EXPECT_EQ(j["histograms"]["q_edges"].size(), 101u);
+  EXPECT_EQ(j["histograms"]["z"].size(), 17u);
+  for (const char* key : {"dense_local_phi", "plug_phi", "gas_phi", "cluster_fraction",
+                          "pc_crystalline_fraction", "liquid_local_phi", "solid_bond_threshold",
+                          "min_solid_bonds", "rc_d", "local_radius_d", "profile_bin_d"}) {
+    EXPECT_TRUE(j["thresholds"].contains(key)) << key;
+  }
+  // The FCC plug's q6 is the highest peak of the dense part.
+  bool fcc_peak = false;
+  for (double q : j["q6_peaks"]) fcc_peak |= std::abs(q - 0.5745) < 0.01;
+  EXPECT_TRUE(fcc_peak) << j["q6_peaks"].dump();
+  EXPECT_NEAR(j["mean_Z_dense"].get<double>(), 10.0, 2.0);
+  EXPECT_LT(fs::file_size(dir / "summary.json"), 100000u);
+  // Default frames: the second half.
+  q.frames = "";
+  EXPECT_EQ(run_analyze(q).report.first, 2u);
+}
+
+TEST(RunAnalyze, OutputDirectoryAndFile) {
+  const fs::path dir = scratch("out");
+  test::write_h5md(two_phase_file(dir / "traj.h5", 1));
+  AnalyzeRequest q;
+  q.input = (dir / "traj.h5").string();
+  q.output = (dir / "elsewhere").string();
+  run_analyze(q);
+  EXPECT_TRUE(fs::exists(dir / "elsewhere" / "analysis.h5"));
+  EXPECT_TRUE(fs::exists(dir / "elsewhere" / "summary.json"));
+  q.output = (dir / "named.h5").string();
+  run_analyze(q);
+  EXPECT_TRUE(fs::exists(dir / "named.h5"));
+}
+
+TEST(FrameRange, ParsesInclusiveAndNegativeIndices) {
+  EXPECT_EQ(parse_frame_range("", 10).first, 5u);
+  EXPECT_EQ(parse_frame_range("", 1).first, 0u);
+  EXPECT_EQ(parse_frame_range("2:4", 10).last, 4u);
+  EXPECT_EQ(parse_frame_range("-3:", 10).first, 7u);
+  EXPECT_EQ(parse_frame_range(":-2", 10).last, 8u);
+  EXPECT_EQ(parse_frame_range("7", 10).last, 7u);
+  EXPECT_THROW(parse_frame_range("5:2", 10), InputError);
+  EXPECT_THROW(parse_frame_range("0:10", 10), InputError);
+  EXPECT_THROW(parse_frame_range("a:b", 10), InputError);
+}
+
+TEST(BadInput, NotHdf5NotH5mdMissingDatasetNoFramesNoDiameter) {
+  const fs::path dir = scratch("bad");
+  AnalyzeRequest q;
+
+  std::ofstream(dir / "text.h5") << "not an hdf5 file\n";
+  q.input = (dir / "text.h5").string();
+  EXPECT_NE(error_of(q).find("is not an HDF5 file"), std::string::npos) << error_of(q);
+
+  test::H5mdFile f = two_phase_file(dir / "no_h5md.h5", 1);
+  f.write_h5md_group = false;
+  test::write_h5md(f);
+  q.input = f.path;
+  EXPECT_NE(error_of(q).find("no /h5md group"), std::string::npos) << error_of(q);
+
+  f = two_phase_file(dir / "no_value.h5", 1);
+  f.write_position_value = false;
+  test::write_h5md(f);
+  q.input = f.path;
+  EXPECT_NE(error_of(q).find("/particles/all/position/value"), std::string::npos) << error_of(q);
+
+  f = two_phase_file(dir / "empty.h5", 1);
+  f.frames[0].clear();
+  test::write_h5md(f);
+  q.input = f.path;
+  EXPECT_NE(error_of(q).find("no particles"), std::string::npos) << error_of(q);
+
+  f = two_phase_file(dir / "zero_frames.h5", 0);
+  test::write_h5md(f);
+  q.input = f.path;
+  EXPECT_NE(error_of(q).find("no frames"), std::string::npos) << error_of(q);
+
+  f = two_phase_file(dir / "no_diameter.h5", 1);
+  f.write_diameter = false;
+  test::write_h5md(f);
+  q.input = f.path;
+  EXPECT_NE(error_of(q).find("--diameter"), std::string::npos) << error_of(q);
+  q.diameter = 70e-6;
+  EXPECT_EQ(error_of(q), "(no InputError)");
+  EXPECT_EQ(run_analyze(q).report.diameter_source, "command line");
+
+  q.input = (dir / "missing").string();
+  EXPECT_NE(error_of(q).find("no such file"), std::string::npos) << error_of(q);
+  q.input = dir.string();
+  EXPECT_NE(error_of(q).find("traj.h5"), std::string::npos) << error_of(q);
+
+  q.input = (dir / "no_diameter.h5").string();
+  q.options.rc_d = -1.0;
+  EXPECT_NE(error_of(q).find("--rc"), std::string::npos) << error_of(q);
+}
+
+// A trajectory written by /usr/bin/python3 + h5py (variable-length strings, float32
+// positions, time-dependent box, no /parameters), when CTest provides it.
+TEST(ForeignFile, H5pyTrajectory) {
+  const char* path = std::getenv("VDWGRAN_H5PY_TRAJ");
+  if (path == nullptr) GTEST_SKIP() << "VDWGRAN_H5PY_TRAJ not set (run through CTest)";
+  AnalyzeRequest q;
+  q.input = path;
+  q.output = (scratch("h5py") / "analysis.h5").string();
+  EXPECT_NE(error_of(q).find("--diameter"), std::string::npos);
+  q.diameter = 70e-6;
+  q.frames = ":";
+  const AnalyzeResult r = run_analyze(q);
+  EXPECT_EQ(r.report.phase, "PC-gas");
+  EXPECT_EQ(r.report.creator, "h5py-writer 1.0");
+  EXPECT_TRUE(r.report.boundary[2] == "none");
+  EXPECT_EQ(r.report.frames.size(), 2u);
+}
+
+}  // namespace
+}  // namespace vdwgran::analysis

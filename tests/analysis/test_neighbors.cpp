@@ -1,0 +1,77 @@
+// The cell list finds exactly the pairs an O(N^2) search finds, periodic images included.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+#include "analysis/neighbors.hpp"
+#include "support.hpp"
+
+namespace vdwgran::analysis {
+namespace {
+
+std::set<std::pair<int, int>> brute_force(const Box& box, const Positions& p, double cutoff) {
+  std::set<std::pair<int, int>> pairs;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const Vec3 d = box.minimum_image(p[j] - p[i]);
+      if (dot(d, d) < cutoff * cutoff) pairs.insert({int(i), int(j)});
+    }
+  }
+  return pairs;
+}
+
+void expect_same_as_brute_force(const Box& box, const Positions& p, double cutoff) {
+  const std::vector<Pair> found = find_pairs(box, p, cutoff);
+  std::set<std::pair<int, int>> got;
+  for (const Pair& b : found) {
+    ASSERT_LT(b.i, b.j);
+    EXPECT_TRUE(got.insert({b.i, b.j}).second) << "pair reported twice";
+    const Vec3 d = box.minimum_image(p[b.j] - p[b.i]);
+    EXPECT_NEAR(b.separation.x, d.x, 1e-12);
+    EXPECT_NEAR(b.separation.y, d.y, 1e-12);
+    EXPECT_NEAR(b.separation.z, d.z, 1e-12);
+    EXPECT_NEAR(b.distance, norm(d), 1e-12);
+  }
+  EXPECT_EQ(got, brute_force(box, p, cutoff));
+}
+
+TEST(Neighbours, SlabBoxEqualsBruteForce) {
+  std::mt19937_64 rng(11);
+  Box box;
+  box.length = {12.0, 7.0, 6.0};
+  box.periodic = {true, true, false};
+  // Points pushed against every face so that periodic images matter.
+  Positions p = test::uniform_points(rng, 1500, 0.0, 12.0, 7.0, 0.0, 6.0);
+  for (int k = 0; k < 50; ++k) p.push_back({11.99 - 0.001 * k, 0.005 * k, 3.0});
+  for (double cutoff : {1.01, 1.8, 3.4}) expect_same_as_brute_force(box, p, cutoff);
+}
+
+TEST(Neighbours, FewCellsPerPeriodicDirection) {
+  // 2 and 1 cells along periodic directions: offsets -1 and +1 reach the same cell.
+  std::mt19937_64 rng(12);
+  Box box;
+  box.length = {2.5, 3.9, 5.0};
+  box.periodic = {true, true, true};
+  const Positions p = test::uniform_points(rng, 400, 0.0, 2.5, 3.9, 0.0, 5.0);
+  for (double cutoff : {1.01, 1.24}) expect_same_as_brute_force(box, p, cutoff);
+}
+
+TEST(Neighbours, OpenBoxAndOutOfSlabPoints) {
+  std::mt19937_64 rng(13);
+  Box box;
+  box.length = {10.0, 10.0, 4.0};
+  box.periodic = {false, false, false};
+  Positions p = test::uniform_points(rng, 800, -1.0, 11.0, 10.0, -0.3, 4.3);
+  expect_same_as_brute_force(box, p, 1.5);
+}
+
+TEST(Neighbours, CutoffAboveHalfPeriodicLengthIsRejected) {
+  Box box;
+  box.length = {4.0, 4.0, 4.0};
+  const Positions p = {{1, 1, 1}, {2, 2, 2}};
+  EXPECT_THROW(find_pairs(box, p, 2.01), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vdwgran::analysis

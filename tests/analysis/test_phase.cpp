@@ -1,0 +1,143 @@
+// Phase labels of hand-built configurations, and the rules pinned at their thresholds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "analysis/frame_analysis.hpp"
+#include "support.hpp"
+
+namespace vdwgran::analysis {
+namespace {
+
+// The test box: 40 d x 7 sqrt(2) d (7 FCC cells) periodic, walls 10 d apart.
+Box test_box(double lx = 40.0) {
+  Box b;
+  b.length = {lx, 7.0 * std::sqrt(2.0), 10.0};
+  b.periodic = {true, true, false};
+  return b;
+}
+
+Positions fcc_block(int nx, int ny, int nz, Vec3 offset) {
+  const test::Configuration c = test::fcc(1);
+  const double a = std::sqrt(2.0);
+  const Vec3 basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  Positions p;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        for (const Vec3& b : basis) p.push_back(offset + a * Vec3{i + b.x, j + b.y, k + b.z});
+  return p;
+}
+
+FrameAnalysis analyse(const Box& box, const Positions& p) {
+  AnalysisOptions o;
+  const FrameAnalysis a = analyze_frame(box, p, o);
+  std::printf("%-16s N=%zu dense=%.3f xtal(dense)=%.3f meanZdense=%.2f largest=%.3f spans=%d "
+              "profile[%.3f, %.3f] mean_phi_loc=%.3f -> %s\n",
+              a.phase.label.c_str(), p.size(), a.metrics.dense_fraction,
+              a.metrics.dense_crystalline_fraction, a.metrics.mean_z_dense,
+              a.evidence.largest_cluster_fraction, a.evidence.largest_cluster_spans_x,
+              a.evidence.profile_min, a.evidence.profile_max, a.metrics.mean_local_phi,
+              a.phase.reason.c_str());
+  return a;
+}
+
+Positions with_gas(const Box& box, Positions p, std::size_t n_gas, double x0, double x1,
+                   std::uint64_t seed, double min_distance = 1.3) {
+  std::mt19937_64 rng(seed);
+  const Positions gas =
+      test::random_sequential(rng, box, n_gas, min_distance, x0, x1, 0.5, 9.5, p);
+  p.insert(p.end(), gas.begin(), gas.end());
+  return p;
+}
+
+TEST(Phase, FccSlabPlusDiluteGasIsPcGas) {
+  const Box box = test_box();
+  const Positions p = with_gas(box, fcc_block(8, 7, 6, {0.2, 0.0, 0.8}), 150, 15.0, 37.0, 1);
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_EQ(a.phase.label, "PC-gas");
+  EXPECT_GT(a.metrics.dense_crystalline_fraction, 0.6);
+  EXPECT_NEAR(a.metrics.dense_fraction, 1344.0 / p.size(), 0.02);
+  // Bulk FCC: q6 0.5745 and Z = 12 dominate the dense part.
+  int bulk = 0;
+  for (std::size_t i = 0; i < 1344; ++i) bulk += a.z[i] == 12 && std::abs(a.q6[i] - 0.57452) < 1e-4;
+  EXPECT_GT(bulk, 600);
+}
+
+TEST(Phase, RandomDensePackingPlusGasIsRcpGas) {
+  const Box box = test_box();
+  std::mt19937_64 rng(2);
+  const Positions plug = test::relaxed_random_packing(rng, box, 1150, 0.5, 11.5, 0.5, 9.5, 400);
+  const Positions p = with_gas(box, plug, 150, 16.0, 37.0, 3);
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_EQ(a.phase.label, "RCP-gas");
+  EXPECT_LT(a.metrics.dense_crystalline_fraction, 0.1);
+  EXPECT_GT(a.metrics.dense_fraction, 0.7);
+}
+
+TEST(Phase, UniformDiluteGasIsHomogeneousGas) {
+  const Box box = test_box();
+  const Positions p = with_gas(box, {}, 380, 0.0, box.length[0], 4);  // phi = 0.05
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_EQ(a.phase.label, "homogeneous-gas");
+  EXPECT_LT(a.metrics.dense_fraction, 0.01);
+}
+
+TEST(Phase, UniformDenseFluidIsLiquid) {
+  const Box box = test_box();
+  const Positions p = with_gas(box, {}, 1890, 0.0, box.length[0], 5, 1.0);  // phi = 0.25
+  ASSERT_EQ(p.size(), 1890u);
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_EQ(a.phase.label, "liquid");
+}
+
+TEST(Phase, CrystalSpanningTheBoxIsCluster) {
+  const double a = std::sqrt(2.0);
+  const Box box = test_box(28 * a);
+  const Positions p = with_gas(box, fcc_block(28, 7, 3, {0.0, 0.0, 0.6}), 60, 0.0, 28 * a, 6);
+  const FrameAnalysis r = analyse(box, p);
+  EXPECT_EQ(r.phase.label, "cluster");
+  EXPECT_EQ(r.cluster_label[0], 0);
+}
+
+TEST(PhaseRules, EachThresholdDecides) {
+  const PhaseThresholds t;  // defaults, as documented in analysis/README.md
+  EXPECT_DOUBLE_EQ(t.dense_local_phi, 0.30);
+  EXPECT_DOUBLE_EQ(t.local_radius_d, 1.8);
+  EXPECT_DOUBLE_EQ(t.plug_phi, 0.30);
+  EXPECT_DOUBLE_EQ(t.gas_phi, 0.15);
+  EXPECT_DOUBLE_EQ(t.cluster_fraction, 0.90);
+  EXPECT_DOUBLE_EQ(t.pc_crystalline_fraction, 0.30);
+  EXPECT_DOUBLE_EQ(t.liquid_local_phi, 0.18);
+  EXPECT_DOUBLE_EQ(t.solid_bond_threshold, 0.7);
+  EXPECT_EQ(t.min_solid_bonds, 7);
+
+  PhaseEvidence e;
+  e.largest_cluster_fraction = 0.90;
+  e.largest_cluster_spans_x = true;
+  EXPECT_EQ(classify_phase(e, t).label, "cluster");
+  e.largest_cluster_spans_x = false;  // a big plug that does not wrap around x
+  e.profile_max = 0.30;
+  e.profile_min = 0.15;
+  e.dense_crystalline_fraction = 0.30;
+  EXPECT_EQ(classify_phase(e, t).label, "PC-gas");
+  e.dense_crystalline_fraction = 0.2999;
+  EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");
+  e.largest_cluster_fraction = 0.8999;
+  e.largest_cluster_spans_x = true;
+  EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");
+  e.profile_min = 0.1501;
+  e.mean_local_phi = 0.18;
+  EXPECT_EQ(classify_phase(e, t).label, "liquid");
+  e.mean_local_phi = 0.1799;
+  EXPECT_EQ(classify_phase(e, t).label, "homogeneous-gas");
+  e.profile_min = 0.0;
+  e.profile_max = 0.2999;
+  EXPECT_EQ(classify_phase(e, t).label, "homogeneous-gas");
+  EXPECT_NE(classify_phase(e, t).reason.find("0.1799"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vdwgran::analysis
