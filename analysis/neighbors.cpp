@@ -12,10 +12,9 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
   if (!(cutoff > 0.0)) throw std::invalid_argument("neighbour cutoff must be > 0");
   // Cells span [lo, lo + n * size) along each direction; periodic ones span the box, walled
   // ones the range the points actually occupy (points may sit slightly outside [0, L]).
-  std::array<double, 3> lo{}, size{};
+  std::array<double, 3> lo{}, extent{}, size{};
   for (int k = 0; k < 3; ++k) {
-    double extent = box.length[k];
-    lo[k] = 0.0;
+    extent[k] = box.length[k];
     if (box.periodic[k]) {
       if (!(cutoff <= 0.5 * box.length[k])) {
         throw std::invalid_argument("neighbour cutoff " + std::to_string(cutoff) +
@@ -29,11 +28,28 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
         mx = std::max(mx, p[k]);
       }
       lo[k] = mn;
-      extent = mx - mn;
+      extent[k] = mx - mn;
     }
-    n_[k] = std::max(1, static_cast<int>(std::floor(extent / cutoff)));
-    n_[k] = std::min(n_[k], 1024);  // a far-flung stray point must not explode the grid
-    size[k] = (extent > 0.0 ? extent : 1.0) / n_[k];
+  }
+  // Half-size cells with a 5-cell stencil visit 1.7x fewer far pairs than a 3-cell one; worth
+  // it when such a cell holds a few points on average and every periodic direction has room
+  // for 5 distinct cells.
+  auto cells_along = [&](int k, int reach) {
+    return std::clamp(static_cast<int>(std::floor(extent[k] * reach / cutoff)), 1, 1024);
+  };
+  double volume = 1.0;
+  for (int k = 0; k < 3; ++k) volume *= std::max(extent[k], cutoff);
+  const double per_half_cell = positions.size() / volume * std::pow(0.5 * cutoff, 3);
+  reach_ = per_half_cell >= 4.0 ? 2 : 1;
+  for (int k = 0; k < 3; ++k) {
+    if (box.periodic[k] && cells_along(k, 2) < 5) reach_ = 1;
+  }
+  use_shifts_ = true;
+  for (int k = 0; k < 3; ++k) {
+    n_[k] = cells_along(k, reach_);
+    size[k] = (extent[k] > 0.0 ? extent[k] : 1.0) / n_[k];
+    // With fewer than 2 reach + 1 cells, two stencil offsets reach the same cell.
+    if (box.periodic[k] && n_[k] < 2 * reach_ + 1) use_shifts_ = false;
   }
 
   const int n_cells = n_[0] * n_[1] * n_[2];
@@ -55,34 +71,43 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
     cell_members_[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
 
-  // Each unordered pair of neighbouring cells once: wrap the 27 offsets, drop duplicates
-  // (a periodic direction with fewer than three cells maps several offsets to one cell).
+  // Each unordered pair of neighbouring cells once (the one with the larger index is the
+  // neighbour), with the periodic shift that brings it next to the cell.
   upper_neighbours_.assign(n_cells, {});
+  const int r = reach_;
   for (int cz = 0; cz < n_[2]; ++cz) {
     for (int cy = 0; cy < n_[1]; ++cy) {
       for (int cx = 0; cx < n_[0]; ++cx) {
         const int a = cell_index(cx, cy, cz);
-        std::vector<int>& list = upper_neighbours_[a];
-        for (int dz = -1; dz <= 1; ++dz) {
-          for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
+        std::vector<NeighbourCell>& list = upper_neighbours_[a];
+        for (int dz = -r; dz <= r; ++dz) {
+          for (int dy = -r; dy <= r; ++dy) {
+            for (int dx = -r; dx <= r; ++dx) {
               int c[3] = {cx + dx, cy + dy, cz + dz};
+              Vec3 shift{};
               bool inside = true;
               for (int k = 0; k < 3; ++k) {
                 if (box.periodic[k]) {
-                  c[k] = (c[k] + n_[k]) % n_[k];
+                  const int wrapped = ((c[k] % n_[k]) + n_[k]) % n_[k];
+                  if (use_shifts_) shift[k] = box.length[k] * ((c[k] - wrapped) / n_[k]);
+                  c[k] = wrapped;
                 } else if (c[k] < 0 || c[k] >= n_[k]) {
                   inside = false;
                 }
               }
               if (!inside) continue;
               const int b = cell_index(c[0], c[1], c[2]);
-              if (b >= a) list.push_back(b);
+              if (b < a) continue;
+              if (!use_shifts_ && std::any_of(list.begin(), list.end(),
+                                              [&](const NeighbourCell& e) { return e.cell == b; })) {
+                continue;  // minimum image covers every offset that lands on b
+              }
+              list.push_back(NeighbourCell{b, shift});
             }
           }
         }
-        std::sort(list.begin(), list.end());
-        list.erase(std::unique(list.begin(), list.end()), list.end());
+        std::sort(list.begin(), list.end(),
+                  [](const NeighbourCell& x, const NeighbourCell& y) { return x.cell < y.cell; });
       }
     }
   }

@@ -27,16 +27,27 @@ class CellList {
   template <class Visit>
   void for_each_pair(Visit&& visit) const;
 
+  // How the search is laid out (tests cover each layout).
+  int reach() const { return reach_; }
+  bool uses_shifts() const { return use_shifts_; }
+
  private:
   int cell_index(int cx, int cy, int cz) const { return (cz * n_[1] + cy) * n_[0] + cx; }
+
+  struct NeighbourCell {
+    int cell;
+    Vec3 shift;  // added to the neighbour's positions: its periodic image next to this cell
+  };
 
   const Box& box_;
   const Positions& positions_;
   double cutoff2_;
   std::array<int, 3> n_{1, 1, 1};
-  std::vector<int> cell_start_;                 // CSR over cells, members in index order
+  int reach_ = 1;            // cells of at least cutoff/reach, stencil of 2 reach + 1 per axis
+  bool use_shifts_ = true;   // else (few cells per periodic axis) minimum image per pair
+  std::vector<int> cell_start_;  // CSR over cells, members in index order
   std::vector<std::int32_t> cell_members_;
-  std::vector<std::vector<int>> upper_neighbours_;  // neighbour cells with index >= own
+  std::vector<std::vector<NeighbourCell>> upper_neighbours_;  // each cell pair once
 };
 
 // All pairs closer than cutoff, sorted by (i, j).
@@ -46,14 +57,15 @@ template <class Visit>
 void CellList::for_each_pair(Visit&& visit) const {
   const int n_cells = static_cast<int>(upper_neighbours_.size());
   for (int a = 0; a < n_cells; ++a) {
-    for (int b : upper_neighbours_[a]) {
+    for (const NeighbourCell& nb : upper_neighbours_[a]) {
+      const int b = nb.cell;
       for (int p = cell_start_[a]; p < cell_start_[a + 1]; ++p) {
         const std::int32_t i = cell_members_[p];
-        const Vec3 ri = positions_[i];
+        const Vec3 ri = positions_[i] - nb.shift;
         const int q_begin = (a == b) ? p + 1 : cell_start_[b];
         for (int q = q_begin; q < cell_start_[b + 1]; ++q) {
           const std::int32_t j = cell_members_[q];
-          const Vec3 d = box_.minimum_image(positions_[j] - ri);
+          const Vec3 d = use_shifts_ ? positions_[j] - ri : box_.minimum_image(positions_[j] - ri);
           const double r2 = dot(d, d);
           if (r2 < cutoff2_) {
             if (i < j) {

@@ -21,7 +21,15 @@ std::set<std::pair<int, int>> brute_force(const Box& box, const Positions& p, do
   return pairs;
 }
 
-void expect_same_as_brute_force(const Box& box, const Positions& p, double cutoff) {
+void expect_same_as_brute_force(const Box& box, const Positions& p, double cutoff,
+                                int reach = 0, int shifts = -1) {
+  const CellList cells(box, p, cutoff);
+  if (reach > 0) {
+    EXPECT_EQ(cells.reach(), reach);
+  }
+  if (shifts >= 0) {
+    EXPECT_EQ(cells.uses_shifts(), bool(shifts));
+  }
   const std::vector<Pair> found = find_pairs(box, p, cutoff);
   std::set<std::pair<int, int>> got;
   for (const Pair& b : found) {
@@ -44,7 +52,18 @@ TEST(Neighbours, SlabBoxEqualsBruteForce) {
   // Points pushed against every face so that periodic images matter.
   Positions p = test::uniform_points(rng, 1500, 0.0, 12.0, 7.0, 0.0, 6.0);
   for (int k = 0; k < 50; ++k) p.push_back({11.99 - 0.001 * k, 0.005 * k, 3.0});
-  for (double cutoff : {1.01, 1.8, 3.4}) expect_same_as_brute_force(box, p, cutoff);
+  expect_same_as_brute_force(box, p, 1.01, 1, 1);  // 3-cell stencil, periodic shifts
+  expect_same_as_brute_force(box, p, 1.8);
+  expect_same_as_brute_force(box, p, 3.4, 1, 0);  // 2 cells along y: minimum image
+}
+
+TEST(Neighbours, HalfSizeCellsWithFiveCellStencil) {
+  std::mt19937_64 rng(14);
+  Box box;
+  box.length = {20.0, 20.0, 6.0};
+  box.periodic = {true, true, false};
+  const Positions p = test::uniform_points(rng, 6000, 0.0, 20.0, 20.0, 0.0, 6.0);
+  expect_same_as_brute_force(box, p, 2.5, 2, 1);
 }
 
 TEST(Neighbours, FewCellsPerPeriodicDirection) {
@@ -54,7 +73,7 @@ TEST(Neighbours, FewCellsPerPeriodicDirection) {
   box.length = {2.5, 3.9, 5.0};
   box.periodic = {true, true, true};
   const Positions p = test::uniform_points(rng, 400, 0.0, 2.5, 3.9, 0.0, 5.0);
-  for (double cutoff : {1.01, 1.24}) expect_same_as_brute_force(box, p, cutoff);
+  for (double cutoff : {1.01, 1.24}) expect_same_as_brute_force(box, p, cutoff, 1, 0);
 }
 
 TEST(Neighbours, OpenBoxAndOutOfSlabPoints) {

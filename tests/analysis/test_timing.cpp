@@ -41,6 +41,15 @@ TEST(Timing, TwentySixThousandParticleFrame) {
     seconds.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
+  std::vector<double> short_range;  // the same without g(r)
+  for (int run = 0; run < 5; ++run) {
+    const auto start = std::chrono::steady_clock::now();
+    analyze_frame(box, p, o, nullptr);
+    short_range.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(short_range.begin(), short_range.end());
+  std::printf("26000-particle frame without g(r): median %.3f s\n", short_range[2]);
   std::sort(seconds.begin(), seconds.end());
   std::printf("26000-particle frame: median %.3f s (min %.3f, max %.3f) over 5 runs, one thread; "
               "phase %s\n",
