@@ -1,0 +1,25 @@
+"""Fig. 2: the phase of every state point in the phi-A plane (our labels, analysis/phase.cpp),
+the paths of Figs. 3 and 4 (gray lines), and the paper's RCP-G/PC-G boundary at eps = 0.9
+from its Fig. 6 fit (dashed)."""
+import matplotlib.pyplot as plt
+
+import figlib
+
+spec, sweep, points = figlib.load()
+fig, ax = plt.subplots(figsize=(5.0, 4.0))
+for phi in (0.20, 0.23):
+    ax.axvline(phi, color="0.85", lw=3, zorder=0)
+for p in points:
+    c, m = figlib.PHASE_STYLE.get(p.phase, ("k", "x"))
+    ax.plot(p["particles.filling_fraction"], p["drive.amplitude_d"], marker=m, color=c, ms=7,
+            ls="", mec="k", mew=0.4)
+a_star = 1.86 * (1 - 0.9 ** 2) ** 0.92
+ax.axhline(a_star, color="k", ls="--", lw=0.8)
+ax.text(ax.get_xlim()[0], a_star, f" paper A* = {a_star:.2f}d (Fig. 6 fit, eps = 0.9)",
+        va="bottom", fontsize=7)
+ax.set(xlabel=r"$\bar\phi$", ylabel="A / d", title=sweep["title"].split(": ", 1)[-1])
+figlib.phase_legend(ax, phases=sorted({p.phase for p in points}, key=figlib.PHASES.index),
+                    loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
+fig.tight_layout(rect=(0, 0.03, 1, 1))
+figlib.footer(fig, spec, points)
+figlib.save(fig, spec)

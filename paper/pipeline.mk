@@ -1,0 +1,56 @@
+# The figure pipeline, included by the top-level Makefile (which sets PYTHON, BUILD, SCALE,
+# LAUNCH, RERUN, VDWGRAN). Each figure target expands its sweep into state points keyed by the
+# simulator's scene hash, writes make rules for them ($(PIPE_DIR)/TARGET.mk) and runs those:
+# only stale state points are simulated, only stale figures are drawn, two at a time with -j2.
+# paper/README.md explains the layout; paper/pipeline/generate.py the staleness rules.
+
+PAPER_DIR ?= paper
+DATA_DIR  ?= $(or $(VDWGRAN_DATA),data)
+FIG_DIR   ?= $(PAPER_DIR)/figures
+PIPE_DIR  ?= $(BUILD)/pipeline
+HSHIFT    ?=
+THREADS   ?= 1
+RERUN     ?=
+CHECK_JOBS ?= 2
+
+FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
+PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_DIR) \
+  --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
+  --threads $(THREADS)
+rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
+
+.PHONY: $(FIGURE_TARGETS) figures check log demo pipeline-help
+
+$(VDWGRAN):
+	$(MAKE) build
+
+$(FIGURE_TARGETS) figures: $(VDWGRAN)
+	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) \
+	  -o $(PIPE_DIR)/$@.mk $(if $(filter figures,$@),$(FIGURE_TARGETS),$@)
+	@$(MAKE) --no-print-directory -f $(PIPE_DIR)/$@.mk all
+
+check: $(VDWGRAN)
+	@$(PIPELINE) check --jobs $(CHECK_JOBS)
+
+log:
+	@$(PIPELINE) log $(if $(LAST),--last $(LAST))
+
+# Fig. 1 at the default scale (quick), recomputed: three state points, two at a time.
+demo: build
+	$(MAKE) --no-print-directory -j2 fig1 RERUN=1
+
+pipeline-help:
+	@echo "Figures (paper/README.md says what each reproduces):"
+	@echo "  make fig1 .. fig7        one figure -> paper/figures/figN.{pdf,png,prov.json}"
+	@echo "  make figures             all seven (make -j2 figures: two simulations at a time)"
+	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
+	@echo "  make check               rerun the smoke state points, compare with data/results"
+	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
+	@echo "Variables:"
+	@echo "  SCALE=smoke|quick|paper  sizes and lengths (paper/scales.toml); default quick"
+	@echo "  RERUN=1                  recompute every state point instead of using data/results"
+	@echo "  HSHIFT='energy 3.125e5 3.125e6 paper-printed'"
+	@echo "                           sweep the H_shift readings too: one figure per value,"
+	@echo "                           paper/figures/figN-hshift-VALUE.*"
+	@echo "  LAUNCH='srun -n1 -c2'    prefix for every simulation command; THREADS=1 per run"
+	@echo "  DATA_DIR=data (or VDWGRAN_DATA), PAPER_DIR=paper, FIG_DIR, PIPE_DIR=build/pipeline"

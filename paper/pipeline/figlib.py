@@ -1,0 +1,182 @@
+"""What the plot scripts share: reading a figure's inputs, phase colours, saving reproducibly.
+
+A plot script is called as `plot.py SPEC.json`; SPEC names the figure, its scale and its state
+points (swept values and the committed result file of each). It reads nothing else.
+"""
+import json
+import sys
+import tomllib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+# The analysis' phase labels (analysis/phase.cpp), in order of rising drive, as the paper names
+# them in Figs. 1-3.
+PHASES = ["cluster", "RCP-gas", "PC-gas", "liquid", "homogeneous-gas"]
+PHASE_STYLE = {"cluster": ("tab:gray", "s"), "RCP-gas": ("tab:cyan", "D"),
+               "PC-gas": ("tab:orange", "^"), "liquid": ("tab:purple", "v"),
+               "homogeneous-gas": ("tab:blue", "o")}
+
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 8,
+                     "figure.dpi": 100, "savefig.dpi": 160})
+
+
+class Point:
+    """One state point of the figure: swept values and the committed result."""
+
+    def __init__(self, entry):
+        self.hash = entry["hash"]
+        self.state = entry["state"]
+        with open(entry["result"]) as f:
+            self.result = json.load(f)
+        self.summary = self.result["summary"]
+
+    def __getitem__(self, key):
+        return self.state[key]
+
+    @property
+    def phase(self):
+        return self.summary["phase"]
+
+    def get(self, key, default=None):
+        return self.state.get(key, default)
+
+
+def load():
+    """(spec, sweep definition, points) of the figure this script is drawing."""
+    with open(sys.argv[1]) as f:
+        spec = json.load(f)
+    with open(spec["sweep"], "rb") as f:
+        sweep = tomllib.load(f)
+    return spec, sweep, [Point(e) for e in spec["points"]]
+
+
+def scale_note(spec, points):
+    """A footer naming the scale, box, length and H_shift: a reduced run never passes for
+    the paper's."""
+    s = points[0].summary
+    box = " x ".join(f"{v:g}" for v in s["box_d"])
+    steps = points[0].result["run"]["steps"]
+    shift = points[0].summary["parameters"].get("shift_scale")
+    note = (f"SCALE={spec['scale']}: box {box} d, {steps:.3g} steps "
+            f"({steps * 1e-6:g} s), H_shift/H = {shift:.4g}")
+    commits = sorted({str(p.result["run"]["simulator"]["commit"])[:10] for p in points})
+    return note + f", simulator {', '.join(commits)}"
+
+
+def footer(fig, spec, points):
+    fig.text(0.995, 0.003, scale_note(spec, points), ha="right", va="bottom", fontsize=6,
+             color="0.4")
+
+
+def save(fig, spec):
+    out = spec["outputs"]
+    fig.savefig(out["pdf"], metadata={"CreationDate": None, "ModDate": None})
+    fig.savefig(out["png"], metadata={"Software": None})
+    plt.close(fig)
+
+
+def phase_legend(ax, phases=None, **kw):
+    from matplotlib.lines import Line2D
+    phases = phases or PHASES
+    handles = [Line2D([], [], color=PHASE_STYLE[p][0], marker=PHASE_STYLE[p][1], ls="",
+                      label=p) for p in phases]
+    return ax.legend(handles=handles, **kw)
+
+
+def rdf(point):
+    g = point.summary["rdf"]
+    return np.asarray(g["r_d"]), np.asarray(g["g"])
+
+
+def hist_columns(points, key, axis):
+    """Heat map data: one column per point (sorted by `axis`), the histogram `key`."""
+    pts = sorted(points, key=lambda p: p[axis])
+    h = [np.asarray(p.summary["histograms"][key], float) for p in pts]
+    return [p[axis] for p in pts], np.array(h).T
+
+
+def column_edges(values):
+    """Cell edges for a heat map whose columns sit at `values` (unevenly spaced is fine)."""
+    v = np.asarray(values, float)
+    if len(v) == 1:
+        return np.array([v[0] - 0.025, v[0] + 0.025])
+    mid = (v[1:] + v[:-1]) / 2
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def find(points, **state):
+    """The point whose swept values match `state` (keys with dots as in sweep.toml)."""
+    for p in points:
+        if all(abs(p.get(k, np.nan) - v) < 1e-12 for k, v in state.items()):
+            return p
+    return None
+
+
+def boundary(points, axis, below, above):
+    """Midpoints along `axis` where the phase changes from a label in `below` to one in
+    `above`, scanning upwards: the threshold amplitude A* of Figs. 6 and 7. None if absent."""
+    pts = sorted(points, key=lambda p: p[axis])
+    for lo, hi in zip(pts, pts[1:]):
+        if lo.phase in below and hi.phase in above:
+            return 0.5 * (lo[axis] + hi[axis]), 0.5 * (hi[axis] - lo[axis])
+    return None
+
+
+def structure_figure(spec, sweep, points):
+    """Figs. 3 and 4: g(r) at three amplitudes (a-c), heat maps of the q6 and Z distributions
+    against A (d, e), the paper's marked amplitudes as dashed lines, our phase labels on top."""
+    from matplotlib.colors import PowerNorm
+    plot = sweep.get("plot", {})
+    phi = points[0].summary["parameters"].get("filling_fraction", float("nan"))
+    fig = plt.figure(figsize=(7.2, 5.6))
+    gs = fig.add_gridspec(2, 6, height_ratios=[1, 1.25], hspace=0.45, wspace=0.9)
+    for k, amp in enumerate(plot.get("gr_amplitudes", [])):
+        ax = fig.add_subplot(gs[0, 2 * k:2 * k + 2])
+        p = find(points, **{"drive.amplitude_d": amp})
+        ax.set_title(f"({'abc'[k]}) A = {amp:.2f}d" + (f": {p.phase}" if p else ""))
+        ax.set_xlabel("r / d")
+        if k == 0:
+            ax.set_ylabel("g(r)")
+        for r0 in (1.0, np.sqrt(2), np.sqrt(3), 2.0):
+            ax.axvline(r0, color="0.8", lw=0.6, zorder=0)
+        if p is None:
+            ax.text(0.5, 0.5, "not in this scale's sweep", ha="center", va="center",
+                    transform=ax.transAxes, color="0.4")
+            continue
+        r, g = rdf(p)
+        ax.plot(r, g, color="k", lw=0.8)
+        ax.set_xlim(0.5, r[-1] if len(r) else 4.5)
+        ax.set_ylim(bottom=0)
+    marks = plot.get("marks", {})
+    specs = [("q6", "$q_6$", "(d)", "probability density", 0.0, 1.0),
+             ("z", "$Z$", "(e)", "fraction of particles", None, None)]
+    for k, (key, label, tag, clabel, lo, hi) in enumerate(specs):
+        ax = fig.add_subplot(gs[1, 3 * k:3 * k + 3])
+        amps, h = hist_columns(points, key, "drive.amplitude_d")
+        if key == "q6":
+            yedges = np.asarray(points[0].summary["histograms"]["q_edges"])
+        else:
+            zv = np.asarray(points[0].summary["histograms"]["z_values"])
+            yedges = np.concatenate([zv - 0.5, [zv[-1] + 0.5]])
+        mesh = ax.pcolormesh(column_edges(amps), yedges, h, cmap="viridis",
+                             norm=PowerNorm(0.5, vmin=0), shading="flat")
+        fig.colorbar(mesh, ax=ax, label=clabel, pad=0.02)
+        for name, a in marks.items():
+            ax.axvline(a, color="w", ls="--", lw=0.8)
+            ax.text(a, yedges[-1], f"${name}$", ha="center", va="bottom", fontsize=7)
+        for p in points:
+            c, m = PHASE_STYLE.get(p.phase, ("k", "x"))
+            ax.plot(p["drive.amplitude_d"], yedges[0] - 0.04 * (yedges[-1] - yedges[0]),
+                    marker=m, color=c, ms=4, clip_on=False, ls="")
+        ax.set_xlabel("A / d")
+        ax.set_ylabel(label)
+        ax.set_title(f"{tag} distribution of {label}", loc="left")
+    phase_legend(fig.axes[-2], phases=sorted({p.phase for p in points}, key=PHASES.index),
+                 loc="upper center", bbox_to_anchor=(1.1, -0.28), ncol=5, frameon=False)
+    fig.suptitle(f"{sweep['title'].split(': ', 1)[-1]} (phi = {phi:.2f})", y=0.99)
+    footer(fig, spec, points)
+    return fig

@@ -1,0 +1,126 @@
+"""The three steps of one state point: simulate, analyse, collect the committed result."""
+import json
+import shlex
+import shutil
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from common import append_event, dumps, read_json, sha256_file, write_atomic
+
+RESULT_SCHEMA = "vdwgran-pipeline-result/1"
+
+
+def describe(point):
+    state = " ".join(f"{k}={v}" for k, v in point["state"].items())
+    return f"{point['figure']} {point['scale']} {point['hash']} {state}"
+
+
+def run_dir(data_dir, point):
+    return Path(data_dir) / "runs" / point["hash"]
+
+
+def read_run_events(path):
+    events = {}
+    for line in Path(path).read_text().splitlines():
+        if line.strip():
+            e = json.loads(line)
+            events[e.get("event")] = e
+    return events
+
+
+def simulate(point, data_dir, vdwgran, launch="", threads=1):
+    """vdwgran run into DATA/runs/H (emptied first), then DATA/runs/H/done.json."""
+    rd = run_dir(data_dir, point)
+    for child in rd.glob("*") if rd.exists() else []:
+        if child.name != "analyze.args.json":
+            shutil.rmtree(child) if child.is_dir() else child.unlink()
+    rd.mkdir(parents=True, exist_ok=True)
+    cmd = shlex.split(launch) + [vdwgran, "run", point["template"], "-o", str(rd),
+                                 "--threads", str(threads), "-q"]
+    for s in point["sets"]:
+        cmd += ["--set", s]
+    print(f"run      {describe(point)} (N = {point['N']}, {point['steps']} steps)", flush=True)
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    seconds = time.monotonic() - t0
+    if proc.returncode != 0:
+        sys.exit(f"pipeline: {' '.join(map(shlex.quote, cmd))} failed (exit {proc.returncode}):"
+                 f"\n{proc.stderr.strip()}")
+    ev = read_run_events(rd / "events.jsonl")
+    start, end = ev.get("start", {}), ev.get("end", {})
+    if start.get("scene_hash") != point["hash"]:
+        sys.exit(f"pipeline: {rd}: the run's scene hash {start.get('scene_hash')} is not the "
+                 f"key {point['hash']} that vdwgran info gave")
+    done = {"scene_hash": point["hash"], "state_hash": end.get("state_hash"),
+            "steps": end.get("steps"), "N": start.get("N"),
+            "simulator": {"commit": start.get("git_commit"), "dirty": start.get("git_dirty"),
+                          "version": start.get("version"), "compiler": start.get("compiler"),
+                          "flags": start.get("flags")},
+            "threads": end.get("threads"), "wall_seconds": end.get("wall_seconds"),
+            "ns_per_particle_step": end.get("ns_per_particle_step"),
+            "host": start.get("host", socket.gethostname()), "launch": launch,
+            "finished": end.get("time")}
+    write_atomic(rd / "done.json", dumps(done))
+    append_event(data_dir, "run", describe(point), {"scene_hash": point["hash"]},
+                 {"state_hash": done["state_hash"], "run_dir": str(rd)}, seconds,
+                 figure=point["figure"], scale=point["scale"],
+                 simulator_commit=done["simulator"]["commit"],
+                 simulator_dirty=done["simulator"]["dirty"],
+                 ns_per_particle_step=done["ns_per_particle_step"], N=done["N"],
+                 steps=done["steps"])
+
+
+def analyze(point, data_dir, vdwgran):
+    rd = run_dir(data_dir, point)
+    cmd = [vdwgran, "analyze", str(rd), "-q"] + point["analyze_args"]
+    print(f"analyze  {describe(point)}", flush=True)
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    seconds = time.monotonic() - t0
+    if proc.returncode != 0:
+        sys.exit(f"pipeline: {' '.join(map(shlex.quote, cmd))} failed (exit {proc.returncode}):"
+                 f"\n{proc.stderr.strip()}")
+    done = read_json(rd / "done.json")
+    append_event(data_dir, "analyze", describe(point),
+                 {"state_hash": done["state_hash"], "analyze_args": point["analyze_args"]},
+                 {"summary_sha256": sha256_file(rd / "summary.json")}, seconds,
+                 figure=point["figure"], scale=point["scale"], scene_hash=point["hash"])
+
+
+def last_frame_particles(rd, summary):
+    """Positions (in d), q6 and Z of the last analysed frame: small enough to commit."""
+    import h5py
+    import numpy as np
+    d = summary["diameter_m"]
+    frame = summary["frames"]["last"]
+    with h5py.File(rd / "traj.h5", "r") as t:
+        pos = t["particles/all/position/value"][frame] / d
+        time_s = float(t["particles/all/position/time"][frame])
+    with h5py.File(rd / "analysis.h5", "r") as a:
+        q6 = a["last_frame/q6"][()]
+        z = a["last_frame/z"][()]
+    return {"frame": frame, "time_s": time_s,
+            "x_d": np.round(pos[:, 0], 3).tolist(), "y_d": np.round(pos[:, 1], 3).tolist(),
+            "z_d": np.round(pos[:, 2], 3).tolist(), "q6": np.round(q6, 4).tolist(),
+            "Z": [int(v) for v in z],
+            "contents": "last analysed frame; positions in d from the box corner (bottom "
+                        "wall at rest at z = 0), q6 and Z within rc_d"}
+
+
+def collect(point, data_dir):
+    """DATA/results/FIG/H.json: the run's summary and provenance (and particles if asked)."""
+    rd = run_dir(data_dir, point)
+    summary = read_json(rd / "summary.json")
+    summary.pop("input", None)  # a local path; the result names its run by hash
+    result = {"schema": RESULT_SCHEMA, "figure": point["figure"], "scale": point["scale"],
+              "scene_hash": point["hash"], "state": point["state"], "sets": point["sets"],
+              "analyze_args": point["analyze_args"], "run": read_json(rd / "done.json"),
+              "summary": summary}
+    if point["particles"]:
+        result["particles"] = last_frame_particles(rd, summary)
+    out = Path(data_dir) / "results" / point["figure"] / f"{point['hash']}.json"
+    write_atomic(out, json.dumps(result, sort_keys=True, separators=(",", ":")) + "\n")
+    print(f"result   {out} ({summary['phase']})", flush=True)

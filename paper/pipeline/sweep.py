@@ -1,0 +1,142 @@
+"""A figure's sweep, expanded at one scale into state points keyed by the simulator's scene hash.
+
+A state point is the figure's scene template plus `--set` overrides: first the scale's sizes and
+lengths (paper/scales.toml), then one value of every sweep axis (paper/figN/sweep.toml). Its key
+is the hash `vdwgran info --json` prints for that resolved scene: the simulator owns the one
+canonical form and hash, the pipeline never recomputes them.
+"""
+import itertools
+import json
+import re
+import subprocess
+import tomllib
+from pathlib import Path
+
+FIGURES = [f"fig{n}" for n in range(1, 8)]
+SCALES = ["smoke", "quick", "paper"]
+# The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
+HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]
+
+
+class SweepError(Exception):
+    pass
+
+
+def load_toml(path):
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def load_scales(paper_dir):
+    return load_toml(Path(paper_dir) / "scales.toml")
+
+
+def load_figure(paper_dir, figure):
+    path = Path(paper_dir) / figure / "sweep.toml"
+    if not path.exists():
+        raise SweepError(f"{path}: no sweep definition for {figure}")
+    sweep = load_toml(path)
+    sweep["dir"] = str(path.parent)
+    return sweep
+
+
+def set_text(value):
+    """A scene value as `--set` text: ints stay ints, floats round-trip (repr), strings quoted."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ",".join(set_text(v) for v in value) + "]"
+    raise SweepError(f"cannot pass {value!r} as a scene value")
+
+
+def parse_hshift(text):
+    """HSHIFT="energy 3.125e5 ..." -> [(label, scene value)]; empty: the scene default."""
+    out = []
+    for token in (text or "").split():
+        if token in ("energy", "paper-printed"):
+            out.append((token, token))
+            continue
+        try:
+            out.append((token, float(token)))
+        except ValueError:
+            raise SweepError(f"HSHIFT: {token!r} is neither a number nor one of "
+                             f"{', '.join(HSHIFT_READINGS)}") from None
+    return out
+
+
+def scale_axes(sweep, scale):
+    """The sweep axes at this scale: a scale may pick a subset of each axis, never new values."""
+    full = sweep.get("axes", {})
+    if not full:
+        raise SweepError(f"{sweep['dir']}/sweep.toml: [axes] is empty")
+    subset = sweep.get("scales", {}).get(scale, {}).get("axes", {})
+    axes = dict(full)
+    for key, values in subset.items():
+        if key not in full:
+            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.axes.{key} "
+                             f"is not a sweep axis")
+        extra = [v for v in values if v not in full[key]]
+        if extra:
+            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.axes.{key} has "
+                             f"{extra}, not in axes.{key}: a scale never changes the physics")
+        axes[key] = values
+    return axes
+
+
+def vdwgran_info(vdwgran, scene, sets):
+    cmd = [vdwgran, "info", str(scene), "--json"]
+    for s in sets:
+        cmd += ["--set", s]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SweepError(f"{' '.join(cmd)}: {proc.stderr.strip() or proc.stdout.strip()}")
+    return json.loads(proc.stdout)
+
+
+def variant_name(figure, hshift_label):
+    if hshift_label is None:
+        return figure
+    return f"{figure}-hshift-{re.sub(r'[^A-Za-z0-9.+-]', '_', hshift_label)}"
+
+
+def expand(paper_dir, figure, scale, vdwgran, hshift=""):
+    """All state points of one figure at one scale, in sweep order, grouped by H_shift variant.
+
+    Returns {variant: [point]}; a point is a dict with the hash, the swept values ("state"),
+    the template and the overrides that make it, and what the simulation will cost (N, steps).
+    """
+    if scale not in SCALES:
+        raise SweepError(f"SCALE={scale!r}: allowed {', '.join(SCALES)}")
+    scales = load_scales(paper_dir)
+    sc = scales[scale]
+    sweep = load_figure(paper_dir, figure)
+    template = Path(sweep["dir"]) / sweep.get("scene", "scene.toml")
+    lz = vdwgran_info(vdwgran, template, [])["scene"]["box"]["size_d"][2]
+    base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}",
+            f"run.steps={set_text(sc['steps'])}",
+            f"run.snapshot_every={set_text(sc['snapshot_every'])}",
+            f"run.thermo_every={set_text(sc['thermo_every'])}"]
+    axes = scale_axes(sweep, scale)
+    variants = parse_hshift(hshift) or [(None, None)]
+    out = {}
+    for label, shift in variants:
+        points = []
+        for combo in itertools.product(*axes.values()):
+            state = dict(zip(axes.keys(), combo))
+            sets = base + [f"{k}={set_text(v)}" for k, v in state.items()]
+            if shift is not None:
+                state["vdw.shift_scale"] = shift
+                sets.append(f"vdw.shift_scale={set_text(shift)}")
+            info = vdwgran_info(vdwgran, template, sets)
+            points.append({"hash": info["scene_hash"], "figure": figure, "scale": scale,
+                           "variant": variant_name(figure, label), "state": state,
+                           "template": str(template), "sets": sets,
+                           "analyze_args": list(scales.get("analyze_args", [])),
+                           "particles": bool(sweep.get("particles", False)),
+                           "N": int(info["derived"]["N"]), "steps": sc["steps"]})
+        out[variant_name(figure, label)] = points
+    return out

@@ -1,0 +1,21 @@
+# Figure pipeline tests (label `pipeline`). Each case runs make in a temporary data folder, never
+# the committed data/; pipeline.check reruns the smoke state points against data/results.
+set(PIPELINE_PYTHON /usr/bin/python3)
+set(PIPELINE_CASES
+    smoke_from_nothing
+    second_make_does_nothing
+    touch_plot_replots_only
+    one_new_sweep_value_one_run
+    event_log
+    check_fails_on_altered_reference)
+foreach(case IN LISTS PIPELINE_CASES)
+  add_test(NAME pipeline.${case}
+           COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}
+                   --repo ${PROJECT_SOURCE_DIR} --vdwgran $<TARGET_FILE:vdwgran>)
+  set_tests_properties(pipeline.${case} PROPERTIES LABELS pipeline TIMEOUT 300)
+endforeach()
+
+add_test(NAME pipeline.check
+         COMMAND make --no-print-directory -C ${PROJECT_SOURCE_DIR} check
+                 VDWGRAN=$<TARGET_FILE:vdwgran> PYTHON=${PIPELINE_PYTHON})
+set_tests_properties(pipeline.check PROPERTIES LABELS "pipeline;regression" TIMEOUT 300)

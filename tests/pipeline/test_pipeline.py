@@ -1,0 +1,185 @@
+"""Figure pipeline tests, one case per CTest test (tests/pipeline/CMakeLists.txt).
+
+Every case runs `make` in the project root with DATA_DIR, FIG_DIR and PIPE_DIR (and, where it
+edits figure definitions, PAPER_DIR) in a fresh temporary folder, so the committed data/ and
+paper/ are never touched. Fig. 3 at SCALE=smoke (three state points) is the figure under test.
+
+    test_pipeline.py CASE --repo SOURCE_DIR --vdwgran BUILD/vdwgran
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+FIGURE = "fig3"
+
+
+class Pipeline:
+    def __init__(self, repo, vdwgran, tmp, paper_copy=False):
+        self.repo = Path(repo)
+        self.tmp = Path(tmp)
+        self.data = self.tmp / "data"
+        self.figs = self.tmp / "figures"
+        self.paper = self.repo / "paper"
+        if paper_copy:
+            self.paper = self.tmp / "paper"
+            shutil.copytree(self.repo / "paper", self.paper,
+                            ignore=shutil.ignore_patterns("figures", "pipeline", "__pycache__"))
+        self.vars = [f"VDWGRAN={vdwgran}", f"DATA_DIR={self.data}", f"FIG_DIR={self.figs}",
+                     f"PIPE_DIR={self.tmp / 'pipe'}", f"PAPER_DIR={self.paper}", "SCALE=smoke"]
+
+    def make(self, *targets, expect=0):
+        env = {k: v for k, v in os.environ.items()
+               if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+        cmd = ["make", "--no-print-directory", "-C", str(self.repo), *targets, *self.vars]
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        out = proc.stdout + proc.stderr
+        print(f"$ {' '.join(cmd)}\n{out}")
+        if proc.returncode != expect:
+            fail(f"exit {proc.returncode}, expected {expect}")
+        return out
+
+    def events(self):
+        path = self.data / "events.jsonl"
+        if not path.exists():
+            return []
+        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+    def kinds(self, since=0):
+        ev = self.events()[since:]
+        return {k: sum(e["kind"] == k for e in ev) for k in ("run", "analyze", "plot")}
+
+    def figure(self, ext="pdf"):
+        return self.figs / f"{FIGURE}.{ext}"
+
+
+def fail(message):
+    print(f"FAIL: {message}")
+    sys.exit(1)
+
+
+def expect_equal(what, got, want):
+    if got != want:
+        fail(f"{what}: got {got}, expected {want}")
+
+
+def smoke_from_nothing(p):
+    """From an empty data folder, `make fig3 SCALE=smoke` simulates, analyses and plots."""
+    p.make(FIGURE)
+    for ext in ("pdf", "png", "prov.json"):
+        if not p.figure(ext).exists() or p.figure(ext).stat().st_size == 0:
+            fail(f"{p.figure(ext)} was not written")
+    results = sorted((p.data / "results" / FIGURE).glob("*.json"))
+    expect_equal("committed results", len(results), 3)
+    prov = json.loads(p.figure("prov.json").read_text())
+    expect_equal("runs named in prov.json", sorted(r["scene_hash"] for r in prov["runs"]),
+                 sorted(r.stem for r in results))
+    for r in results:
+        res = json.loads(r.read_text())
+        if not res["run"]["simulator"]["commit"] or not res["run"]["state_hash"]:
+            fail(f"{r}: no simulator commit or state hash recorded")
+        if r.stat().st_size > 1_000_000:
+            fail(f"{r}: {r.stat().st_size} bytes, too big to commit")
+    expect_equal("events", p.kinds(), {"run": 3, "analyze": 3, "plot": 1})
+
+
+def second_make_does_nothing(p):
+    """A second `make` runs nothing and draws nothing."""
+    p.make(FIGURE)
+    n, mtime = len(p.events()), p.figure().stat().st_mtime_ns
+    out = p.make(FIGURE)
+    expect_equal("new events", len(p.events()) - n, 0)
+    expect_equal("figure time stamp", p.figure().stat().st_mtime_ns, mtime)
+    if "0 simulations to run" not in out or "Nothing to be done" not in out:
+        fail("the second make did not report that nothing was to be done")
+
+
+def touch_plot_replots_only(p):
+    """Touching the plot script redraws the figure and reruns nothing."""
+    p.make(FIGURE)
+    n = len(p.events())
+    time.sleep(1.1)
+    (p.paper / FIGURE / "plot.py").touch()
+    p.make(FIGURE)
+    expect_equal("events after touching plot.py", p.kinds(n), {"run": 0, "analyze": 0, "plot": 1})
+
+
+def one_new_sweep_value_one_run(p):
+    """Changing one sweep value simulates exactly that one new state point."""
+    p.make(FIGURE)
+    n = len(p.events())
+    sweep = p.paper / FIGURE / "sweep.toml"
+    text = sweep.read_text()
+    old = '[scales.smoke.axes]\n"drive.amplitude_d" = [0.36, 0.40, 0.50]'
+    if old not in text:
+        fail(f"{sweep}: the smoke axis is not {old!r}; update this test")
+    sweep.write_text(text.replace(old, old.replace("0.40", "0.44")))
+    p.make(FIGURE)
+    expect_equal("events after changing one value", p.kinds(n),
+                 {"run": 1, "analyze": 1, "plot": 1})
+    new = [e for e in p.events()[n:] if e["kind"] == "run"][0]
+    if "drive.amplitude_d=0.44" not in new["what"]:
+        fail(f"the new run is {new['what']!r}, expected A = 0.44")
+
+
+def event_log(p):
+    """Each run, analysis and plot appends one complete JSON line; `make log` prints them."""
+    p.make(FIGURE)
+    events = p.events()
+    expect_equal("event lines", len(events), 7)
+    keys = {"time", "kind", "what", "inputs", "outputs", "git_commit", "dirty", "seconds",
+            "host"}
+    for e in events:
+        missing = keys - e.keys()
+        if missing:
+            fail(f"event {e} lacks {sorted(missing)}")
+    runs = [e for e in events if e["kind"] == "run"]
+    analyses = [e for e in events if e["kind"] == "analyze"]
+    expect_equal("analysed states", sorted(e["inputs"]["state_hash"] for e in analyses),
+                 sorted(e["outputs"]["state_hash"] for e in runs))
+    plot = [e for e in events if e["kind"] == "plot"][0]
+    expect_equal("plotted results", sorted(plot["inputs"]["results"]),
+                 sorted(e["inputs"]["scene_hash"] for e in runs))
+    out = p.make("log")
+    expect_equal("lines of make log naming runs", out.count(" run "), 3)
+
+
+def check_fails_on_altered_reference(p):
+    """`make check` fails, naming the point and the quantity, when a reference is altered."""
+    shutil.copytree(p.repo / "data" / "results", p.data / "results")
+    refs = sorted((p.data / "results" / FIGURE).glob("*.json"))
+    smoke = [r for r in refs if json.loads(r.read_text())["scale"] == "smoke"]
+    if not smoke:
+        fail(f"no committed smoke reference for {FIGURE}")
+    ref = json.loads(smoke[0].read_text())
+    ref["summary"]["dense_fraction"] += 0.01
+    smoke[0].write_text(json.dumps(ref))
+    out = p.make("check", expect=2)
+    if smoke[0].stem not in out or "dense_fraction" not in out:
+        fail(f"check did not name {smoke[0].stem} and dense_fraction")
+
+
+CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
+                                 touch_plot_replots_only, one_new_sweep_value_one_run,
+                                 event_log, check_fails_on_altered_reference)}
+NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run"}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("case", choices=sorted(CASES))
+    ap.add_argument("--repo", required=True)
+    ap.add_argument("--vdwgran", required=True)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix=f"vdwgran-{a.case}-") as tmp:
+        CASES[a.case](Pipeline(a.repo, a.vdwgran, tmp, a.case in NEEDS_PAPER_COPY))
+    print(f"PASS: {a.case}")
+
+
+if __name__ == "__main__":
+    main()
