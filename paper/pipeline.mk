@@ -19,7 +19,7 @@ PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_D
   --threads $(THREADS)
 rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
 
-.PHONY: $(FIGURE_TARGETS) figures check log demo pipeline-help
+.PHONY: $(FIGURE_TARGETS) figures check log estimate demo pipeline-help
 
 $(VDWGRAN):
 	$(MAKE) build
@@ -35,6 +35,10 @@ check: $(VDWGRAN)
 log:
 	@$(PIPELINE) log $(if $(LAST),--last $(LAST))
 
+# Core-hours per figure at SCALE from N x steps x the median measured ns per particle-step.
+estimate: $(VDWGRAN)
+	@$(PIPELINE) estimate --scale $(SCALE) $(if $(NS),--ns $(NS))
+
 # Fig. 1 at the default scale (quick), recomputed: three state points, two at a time.
 demo: build
 	$(MAKE) --no-print-directory -j2 fig1 RERUN=1
@@ -46,6 +50,7 @@ pipeline-help:
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
+	@echo "  make estimate [NS=60]    core-hours per figure at SCALE (paper: the full sweeps)"
 	@echo "Variables:"
 	@echo "  SCALE=smoke|quick|paper  sizes and lengths (paper/scales.toml); default quick"
 	@echo "  RERUN=1                  recompute every state point instead of using data/results"

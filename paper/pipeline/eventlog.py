@@ -31,3 +31,28 @@ def show(path, last=0):
               f"{str(e.get('host'))[:10]:10} {e['what']}")
         print(f"{'':62}-> {describe_outputs(e)}")
     print(f"{len(events)} events in {path} (commit + = dirty tree)")
+
+
+def estimate(a):
+    """Core-hours per figure at a scale: N x steps x (ns per particle-step), shared runs once."""
+    import statistics
+    import sweep
+    ns = a.ns
+    if not ns:
+        path = Path(a.data) / "events.jsonl"
+        lines = path.read_text().splitlines() if path.exists() else []
+        rates = [e["ns_per_particle_step"] for e in map(json.loads, filter(str.strip, lines))
+                 if e.get("kind") == "run" and e.get("scale") == "quick"]
+        ns = statistics.median(rates) if rates else 60.0
+    seen, total = set(), 0.0
+    print(f"SCALE={a.scale}, {ns:.1f} ns per particle-step on one core")
+    for figure in sweep.FIGURES:
+        points = [p for pts in sweep.expand(a.paper, figure, a.scale, a.vdwgran).values()
+                  for p in pts]
+        cost = sum(p["N"] * p["steps"] * ns * 1e-9 for p in points)
+        new = [p for p in points if p["hash"] not in seen]
+        seen.update(p["hash"] for p in points)
+        total += sum(p["N"] * p["steps"] * ns * 1e-9 for p in new)
+        print(f"  {figure}: {len(points):3d} state points, {cost / 3600:10.2f} core-hours "
+              f"({len(new)} not shared with an earlier figure)")
+    print(f"  all figures: {len(seen)} state points, {total / 3600:.2f} core-hours")

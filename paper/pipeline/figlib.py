@@ -129,11 +129,11 @@ def boundary(points, axis, below, above):
 def structure_figure(spec, sweep, points):
     """Figs. 3 and 4: g(r) at three amplitudes (a-c), heat maps of the q6 and Z distributions
     against A (d, e), the paper's marked amplitudes as dashed lines, our phase labels on top."""
-    from matplotlib.colors import PowerNorm
+    from matplotlib.colors import LogNorm
     plot = sweep.get("plot", {})
-    phi = points[0].summary["parameters"].get("filling_fraction", float("nan"))
-    fig = plt.figure(figsize=(7.2, 5.6))
-    gs = fig.add_gridspec(2, 6, height_ratios=[1, 1.25], hspace=0.45, wspace=0.9)
+    fig = plt.figure(figsize=(7.2, 6.0))
+    gs = fig.add_gridspec(2, 6, height_ratios=[1, 1.25], hspace=0.5, wspace=1.6,
+                          left=0.08, right=0.97, top=0.9, bottom=0.17)
     for k, amp in enumerate(plot.get("gr_amplitudes", [])):
         ax = fig.add_subplot(gs[0, 2 * k:2 * k + 2])
         p = find(points, **{"drive.amplitude_d": amp})
@@ -152,9 +152,9 @@ def structure_figure(spec, sweep, points):
         ax.set_xlim(0.5, r[-1] if len(r) else 4.5)
         ax.set_ylim(bottom=0)
     marks = plot.get("marks", {})
-    specs = [("q6", "$q_6$", "(d)", "probability density", 0.0, 1.0),
-             ("z", "$Z$", "(e)", "fraction of particles", None, None)]
-    for k, (key, label, tag, clabel, lo, hi) in enumerate(specs):
+    specs = [("q6", "$q_6$", "(d)", "probability density"),
+             ("z", "$Z$", "(e)", "fraction of particles")]
+    for k, (key, label, tag, clabel) in enumerate(specs):
         ax = fig.add_subplot(gs[1, 3 * k:3 * k + 3])
         amps, h = hist_columns(points, key, "drive.amplitude_d")
         if key == "q6":
@@ -162,12 +162,19 @@ def structure_figure(spec, sweep, points):
         else:
             zv = np.asarray(points[0].summary["histograms"]["z_values"])
             yedges = np.concatenate([zv - 0.5, [zv[-1] + 0.5]])
-        mesh = ax.pcolormesh(column_edges(amps), yedges, h, cmap="viridis",
-                             norm=PowerNorm(0.5, vmin=0), shading="flat")
-        fig.colorbar(mesh, ax=ax, label=clabel, pad=0.02)
+        xedges = column_edges(amps)
+        positive = h[h > 0]
+        norm = LogNorm(vmin=max(positive.min(), positive.max() * 1e-4), vmax=positive.max()) \
+            if positive.size else None
+        mesh = ax.pcolormesh(xedges, yedges, np.where(h > 0, h, np.nan), cmap="viridis",
+                             norm=norm, shading="flat")
+        ax.set_facecolor(plt.get_cmap("viridis")(0.0))
+        fig.colorbar(mesh, ax=ax, label=clabel, pad=0.03)
+        ax.set_xlim(xedges[0], xedges[-1])
         for name, a in marks.items():
-            ax.axvline(a, color="w", ls="--", lw=0.8)
-            ax.text(a, yedges[-1], f"${name}$", ha="center", va="bottom", fontsize=7)
+            if xedges[0] <= a <= xedges[-1]:
+                ax.axvline(a, color="w", ls="--", lw=0.8)
+                ax.text(a, yedges[-1], f"${name}$", ha="center", va="bottom", fontsize=7)
         for p in points:
             c, m = PHASE_STYLE.get(p.phase, ("k", "x"))
             ax.plot(p["drive.amplitude_d"], yedges[0] - 0.04 * (yedges[-1] - yedges[0]),
@@ -175,8 +182,13 @@ def structure_figure(spec, sweep, points):
         ax.set_xlabel("A / d")
         ax.set_ylabel(label)
         ax.set_title(f"{tag} distribution of {label}", loc="left")
-    phase_legend(fig.axes[-2], phases=sorted({p.phase for p in points}, key=PHASES.index),
-                 loc="upper center", bbox_to_anchor=(1.1, -0.28), ncol=5, frameon=False)
-    fig.suptitle(f"{sweep['title'].split(': ', 1)[-1]} (phi = {phi:.2f})", y=0.99)
+    from matplotlib.lines import Line2D
+    shown = sorted({p.phase for p in points}, key=lambda s: PHASES.index(s))
+    fig.legend(handles=[Line2D([], [], color=PHASE_STYLE[s][0], marker=PHASE_STYLE[s][1],
+                               ls="", label=s) for s in shown],
+               title="phase of each run (markers under d, e)", loc="lower center", ncol=5,
+               frameon=False, bbox_to_anchor=(0.5, 0.02))
+    fig.suptitle(sweep["title"].split(": ", 1)[-1] + "; dashed: the paper's marked amplitudes",
+                 y=0.98)
     footer(fig, spec, points)
     return fig

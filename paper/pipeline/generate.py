@@ -87,7 +87,7 @@ def generate(args):
         write_if_changed(run / "analyze.args.json", dumps(p["analyze_args"]))
         force = " FORCE" if args.rerun or not run_is_done(data, h) else ""
         lines += [f"{run / 'done.json'}:{force}",
-                  f"\t@$(PIPELINE) run {pfile}",
+                  f"\t@$(PIPELINE) run {pfile}{' --force' if args.rerun else ''}",
                   f"{run / 'summary.json'}: {run / 'done.json'} {run / 'analyze.args.json'}",
                   f"\t@$(PIPELINE) analyze {pfile}", ""]
     lines.insert(4, f"all: {' '.join(targets)}")

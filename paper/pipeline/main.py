@@ -33,12 +33,18 @@ def parser():
     g.add_argument("--hshift", default="", help='H_shift readings, e.g. "energy 3.125e5"')
     g.add_argument("--rerun", action="store_true", help="recompute every state point")
     g.add_argument("-o", "--output", required=True)
-    for name, text in [("run", "simulate one state point"), ("analyze", "analyse it"),
-                       ("collect", "write its committed result")]:
+    r = sub.add_parser("run", help="simulate one state point")
+    r.add_argument("point")
+    r.add_argument("--force", action="store_true", help="even if another make just did")
+    for name, text in [("analyze", "analyse it"), ("collect", "write its committed result")]:
         sub.add_parser(name, help=text).add_argument("point")
     sub.add_parser("plot", help="draw a figure from its spec").add_argument("spec")
     c = sub.add_parser("check", help="rerun the smoke points, compare with the references")
     c.add_argument("--jobs", type=int, default=2)
+    e = sub.add_parser("estimate", help="simulation cost of each figure at a scale")
+    e.add_argument("--scale", default="paper", choices=sweep.SCALES)
+    e.add_argument("--ns", type=float, default=0.0,
+                   help="ns per particle-step (default: the median of this data's run events)")
     lg = sub.add_parser("log", help="print the event log")
     lg.add_argument("--last", type=int, default=0, help="only the last N events")
     return ap
@@ -59,7 +65,7 @@ def main():
             a.pipeline_command = pipeline_command(a)
             generate.generate(a)
         elif a.command == "run":
-            steps.simulate(read_json(a.point), a.data, a.vdwgran, a.launch, a.threads)
+            steps.simulate(read_json(a.point), a.data, a.vdwgran, a.launch, a.threads, a.force)
         elif a.command == "analyze":
             steps.analyze(read_json(a.point), a.data, a.vdwgran)
         elif a.command == "collect":
@@ -68,6 +74,8 @@ def main():
             plotting.plot(a.spec, a.data)
         elif a.command == "check":
             return check.check(a)
+        elif a.command == "estimate":
+            eventlog.estimate(a)
         elif a.command == "log":
             eventlog.show(Path(a.data) / "events.jsonl", a.last)
     except sweep.SweepError as e:

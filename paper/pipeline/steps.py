@@ -1,4 +1,5 @@
 """The three steps of one state point: simulate, analyse, collect the committed result."""
+import fcntl
 import json
 import shlex
 import shutil
@@ -31,8 +32,23 @@ def read_run_events(path):
     return events
 
 
-def simulate(point, data_dir, vdwgran, launch="", threads=1):
-    """vdwgran run into DATA/runs/H (emptied first), then DATA/runs/H/done.json."""
+def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
+    """vdwgran run into DATA/runs/H (emptied first), then DATA/runs/H/done.json.
+
+    Holds DATA/runs/H.lock meanwhile, so two makes sharing a state point (make fig3 & make fig5)
+    never write one run directory at once; without `force`, a run another make finished while
+    this one waited is kept."""
+    rd = run_dir(data_dir, point)
+    rd.parent.mkdir(parents=True, exist_ok=True)
+    with open(rd.parent / f"{point['hash']}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not force and (rd / "done.json").exists() and (rd / "traj.h5").exists():
+            print(f"run      {describe(point)}: made meanwhile by another make", flush=True)
+            return
+        _simulate(point, data_dir, vdwgran, launch, threads)
+
+
+def _simulate(point, data_dir, vdwgran, launch, threads):
     rd = run_dir(data_dir, point)
     for child in rd.glob("*") if rd.exists() else []:
         if child.name != "analyze.args.json":
