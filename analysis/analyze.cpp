@@ -81,7 +81,8 @@ void write_text_atomically(const std::string& path, const std::string& text) {
   const std::string part = path + ".part";
   {
     std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write (check the directory exists and is writable)");
+    if (!out)
+      throw InputError(path + ": cannot write (check the directory exists and is writable)");
     out << text;
     if (!out) throw InputError(path + ": write failed");
   }
@@ -120,8 +121,10 @@ void validate(const AnalysisOptions& o) {
   require(o.rdf_r_max_d >= 0.0, "--rdf-rmax", o.rdf_r_max_d, ">= 0 d; 0 skips g(r)");
   require(o.rdf_dr_d > 0.0 && o.rdf_dr_d <= 1.0, "--rdf-dr", o.rdf_dr_d, "0 < dr <= 1 d");
   require(t.profile_bin_d > 0.0, "--profile-bin", t.profile_bin_d, "> 0 d");
-  for (auto [name, v] : {std::pair{"--dense-phi", t.dense_local_phi}, {"--plug-phi", t.plug_phi},
-                         {"--gas-phi", t.gas_phi}, {"--liquid-phi", t.liquid_local_phi},
+  for (auto [name, v] : {std::pair{"--dense-phi", t.dense_local_phi},
+                         {"--plug-phi", t.plug_phi},
+                         {"--gas-phi", t.gas_phi},
+                         {"--liquid-phi", t.liquid_local_phi},
                          {"--cluster-fraction", t.cluster_fraction},
                          {"--pc-fraction", t.pc_crystalline_fraction}}) {
     require(v >= 0.0 && v <= 1.0, name, v, "0..1");
@@ -178,13 +181,14 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
       positions[i] = box.wrap(p);
     }
     if (!rdf && options.rdf_r_max_d > 0.0) {
-      r.rdf_r_max_used = std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
+      r.rdf_r_max_used =
+          std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
       rdf.emplace(r.rdf_r_max_used, options.rdf_dr_d);
       r.rdf_r_max_used = rdf->r_max();
     }
     for (int k = 0; k < 3; ++k) {
-      if (box.periodic[k] && !(std::max(options.rc_d, options.phase.local_radius_d) <
-                               0.5 * box.length[k])) {
+      if (box.periodic[k] &&
+          !(std::max(options.rc_d, options.phase.local_radius_d) < 0.5 * box.length[k])) {
         throw InputError(hd.path + ": box edge " + std::to_string(k) + " is only " +
                          std::to_string(box.length[k]) +
                          " d; the neighbour radii need more than twice --rc and --local-radius");
@@ -281,8 +285,9 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   if (fs::is_directory(input)) {
     input /= "traj.h5";
     if (!fs::exists(input)) {
-      throw InputError(q.input + ": directory has no traj.h5 (expected a run directory or an "
-                                 "H5MD file)");
+      throw InputError(q.input +
+                       ": directory has no traj.h5 (expected a run directory or an "
+                       "H5MD file)");
     }
   } else if (!fs::exists(input)) {
     throw InputError(q.input + ": no such file or directory");

@@ -32,13 +32,13 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
                                   const std::string& diameter_source);
 
 struct AnalyzeRequest {
-  std::string input;          // TRAJ.h5 or a run directory holding traj.h5
-  std::string output;         // "" (next to the input), a directory, or FILE.h5
-  std::string summary;        // "" (summary.json beside the analysis file) or a path
-  std::string frames;         // see parse_frame_range
+  std::string input;    // TRAJ.h5 or a run directory holding traj.h5
+  std::string output;   // "" (next to the input), a directory, or FILE.h5
+  std::string summary;  // "" (summary.json beside the analysis file) or a path
+  std::string frames;   // see parse_frame_range
   std::size_t stride = 1;
   std::optional<double> diameter;  // overrides /parameters/derived/diameter
-  std::string group = "all";  // particle group under /particles
+  std::string group = "all";       // particle group under /particles
   AnalysisOptions options;
 };
 

@@ -19,8 +19,8 @@ namespace vdwgran::analysis {
 
 struct BondOrder {
   int l = 6;
-  std::vector<double> q;                      // q_l per particle
-  std::vector<std::complex<double>> q_lm;     // [N][l+1], m = 0..l
+  std::vector<double> q;                   // q_l per particle
+  std::vector<std::complex<double>> q_lm;  // [N][l+1], m = 0..l
   const std::complex<double>* qlm_of(std::size_t i) const { return &q_lm[i * (l + 1)]; }
 };
 
@@ -35,8 +35,8 @@ BondOrder bond_order(std::size_t n_particles, const std::vector<Pair>& bonds, in
 double normalised_bond_product(const BondOrder& order, std::size_t i, std::size_t j);
 
 struct SolidBonds {
-  std::vector<int> count;               // solid bonds per particle
-  std::vector<std::uint8_t> is_solid;   // per bond in the input list
+  std::vector<int> count;              // solid bonds per particle
+  std::vector<std::uint8_t> is_solid;  // per bond in the input list
   std::vector<std::uint8_t> crystalline;
 };
 

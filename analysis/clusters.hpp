@@ -14,9 +14,9 @@
 namespace vdwgran::analysis {
 
 struct Clusters {
-  std::vector<int> label;                   // per particle, -1 if not a member
-  std::vector<int> size;                    // per label, decreasing
-  std::vector<std::array<bool, 3>> spans;   // per label: percolates along x, y, z
+  std::vector<int> label;                  // per particle, -1 if not a member
+  std::vector<int> size;                   // per label, decreasing
+  std::vector<std::array<bool, 3>> spans;  // per label: percolates along x, y, z
   int largest() const { return size.empty() ? 0 : size[0]; }
 };
 

@@ -120,9 +120,8 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
 
   if (rdf != nullptr) {
     CellList far(box, positions, rdf->r_max());
-    far.for_each_pair([&](std::int32_t, std::int32_t, Vec3, double r2) {
-      rdf->add_pair(std::sqrt(r2));
-    });
+    far.for_each_pair(
+        [&](std::int32_t, std::int32_t, Vec3, double r2) { rdf->add_pair(std::sqrt(r2)); });
     rdf->add_frame();
   }
   return out;

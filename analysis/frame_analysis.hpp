@@ -31,9 +31,9 @@ struct FrameHistograms {
 };
 
 struct FrameMetrics {
-  double dense_fraction = 0.0;                // dense / N
-  double crystalline_fraction = 0.0;          // crystalline / N
-  double dense_crystalline_fraction = 0.0;    // crystalline among dense / dense
+  double dense_fraction = 0.0;              // dense / N
+  double crystalline_fraction = 0.0;        // crystalline / N
+  double dense_crystalline_fraction = 0.0;  // crystalline among dense / dense
   double mean_z = 0.0, mean_z_dense = 0.0;
   double mean_q6 = 0.0, mean_q6_dense = 0.0;
   double mean_local_phi = 0.0;

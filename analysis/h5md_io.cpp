@@ -109,8 +109,7 @@ std::vector<double> read_doubles(const std::string& file, hid_t loc, const std::
   return v;
 }
 
-std::vector<std::int64_t> read_int64s(const std::string& file, hid_t loc,
-                                      const std::string& path) {
+std::vector<std::int64_t> read_int64s(const std::string& file, hid_t loc, const std::string& path) {
   Id d(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), H5Dclose);
   if (!d.valid()) fail(file, "cannot open dataset " + path);
   Id type(H5Dget_type(d.get()), H5Tclose);
@@ -143,7 +142,9 @@ std::optional<std::vector<std::string>> read_string_attribute(hid_t obj, const c
     for (char* s : raw) out.emplace_back(s != nullptr ? s : "");
     H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, raw.data());
   } else {
-    const std::size_t size = H5Tget_size(type.get());
+    // One byte more than stored: a null-padded "periodic" in 8 bytes keeps all 8 characters
+    // when converted to the null-terminated memory type.
+    const std::size_t size = H5Tget_size(type.get()) + 1;
     Id mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), size);
     H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
@@ -338,8 +339,8 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
         // The box sample with the same step, else the latest one before it.
         auto it = std::upper_bound(box_steps.begin(), box_steps.end(), hd.steps[i]);
         if (it == box_steps.begin()) {
-          fail(path, "/" + edges + " has no sample at or before step " +
-                         std::to_string(hd.steps[i]));
+          fail(path,
+               "/" + edges + " has no sample at or before step " + std::to_string(hd.steps[i]));
         }
         k = static_cast<std::size_t>(it - box_steps.begin()) - 1;
       } else if (n_box != hd.n_frames) {
@@ -418,8 +419,7 @@ Id create_group(hid_t loc, const std::string& name) {
 void write_array(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_type,
                  const std::vector<hsize_t>& dims, const void* data) {
   Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Id d(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                  H5P_DEFAULT),
+  Id d(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
        H5Dclose);
   if (!d.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
   check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
@@ -547,7 +547,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "time", time);
     write(g.get(), "phase", phase);
     write(g.get(), "phase_reason", reason);
-    write(g.get(), "dense_fraction", per_frame(r, [](auto& x) { return x.metrics.dense_fraction; }));
+    write(g.get(), "dense_fraction",
+          per_frame(r, [](auto& x) { return x.metrics.dense_fraction; }));
     write(g.get(), "crystalline_fraction",
           per_frame(r, [](auto& x) { return x.metrics.crystalline_fraction; }));
     write(g.get(), "dense_crystalline_fraction",
@@ -571,8 +572,9 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "seconds", per_frame(r, [](auto& x) { return x.seconds; }));
 
     Id h = create_group(g.get(), "histograms");
-    attribute(h.get(), "contents", std::string("counts per frame; q bins on [0,1], Z bins 0..z_max, "
-                                               "x_profile filling fraction per x bin"));
+    attribute(h.get(), "contents",
+              std::string("counts per frame; q bins on [0,1], Z bins 0..z_max, "
+                          "x_profile filling fraction per x bin"));
     auto rows = [&](auto get) {
       std::vector<std::vector<double>> out;
       for (const FrameRecord& fr : r.frames) out.push_back(get(fr.histograms));
@@ -590,8 +592,9 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
   }
   {
     Id g = create_group(f, "average");
-    attribute(g.get(), "contents", std::string("frame averages; histograms as probability "
-                                               "densities"));
+    attribute(g.get(), "contents",
+              std::string("frame averages; histograms as probability "
+                          "densities"));
     write(g.get(), "q_edges", bin_edges(r.options.q_bins, 0.0, 1.0));
     write(g.get(), "q6", r.q6);
     write(g.get(), "q6_dense", r.q6_dense);

@@ -23,8 +23,8 @@ struct TrajectoryHeader {
   std::array<std::string, 3> boundary;
   std::array<bool, 3> periodic{};
   bool box_time_dependent = false;
-  std::string position_unit;  // the unit attribute of position/value, "" if absent
-  std::optional<double> diameter_m;   // /parameters/derived diameter
+  std::string position_unit;         // the unit attribute of position/value, "" if absent
+  std::optional<double> diameter_m;  // /parameters/derived diameter
   std::optional<std::string> scene_hash;
   std::map<std::string, double> derived;  // numeric scalar attributes of /parameters/derived
   std::string creator;

@@ -5,8 +5,7 @@
 
 namespace vdwgran::analysis {
 
-std::vector<double> histogram(const std::vector<double>& values, int n_bins, double lo,
-                              double hi) {
+std::vector<double> histogram(const std::vector<double>& values, int n_bins, double lo, double hi) {
   std::vector<double> counts(n_bins, 0.0);
   const double width = (hi - lo) / n_bins;
   for (double v : values) {

@@ -15,7 +15,7 @@ std::vector<double> to_density(const std::vector<double>& counts, double bin_wid
 std::vector<double> bin_edges(int n_bins, double lo, double hi);
 
 struct PeakOptions {
-  double smoothing_bins = 1.5;   // Gaussian sigma, in bins
+  double smoothing_bins = 1.5;        // Gaussian sigma, in bins
   double min_relative_height = 0.10;  // of the highest smoothed bin
 };
 

@@ -98,8 +98,9 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
               if (!inside) continue;
               const int b = cell_index(c[0], c[1], c[2]);
               if (b < a) continue;
-              if (!use_shifts_ && std::any_of(list.begin(), list.end(),
-                                              [&](const NeighbourCell& e) { return e.cell == b; })) {
+              if (!use_shifts_ &&
+                  std::any_of(list.begin(), list.end(),
+                              [&](const NeighbourCell& e) { return e.cell == b; })) {
                 continue;  // minimum image covers every offset that lands on b
               }
               list.push_back(NeighbourCell{b, shift});
@@ -119,9 +120,8 @@ std::vector<Pair> find_pairs(const Box& box, const Positions& positions, double 
   cells.for_each_pair([&](std::int32_t i, std::int32_t j, Vec3 d, double r2) {
     pairs.push_back(Pair{i, j, d, std::sqrt(r2)});
   });
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  });
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
   return pairs;
 }
 

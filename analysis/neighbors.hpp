@@ -43,8 +43,8 @@ class CellList {
   const Positions& positions_;
   double cutoff2_;
   std::array<int, 3> n_{1, 1, 1};
-  int reach_ = 1;            // cells of at least cutoff/reach, stencil of 2 reach + 1 per axis
-  bool use_shifts_ = true;   // else (few cells per periodic axis) minimum image per pair
+  int reach_ = 1;                // cells of at least cutoff/reach, stencil of 2 reach + 1 per axis
+  bool use_shifts_ = true;       // else (few cells per periodic axis) minimum image per pair
   std::vector<int> cell_start_;  // CSR over cells, members in index order
   std::vector<std::int32_t> cell_members_;
   std::vector<std::vector<NeighbourCell>> upper_neighbours_;  // each cell pair once

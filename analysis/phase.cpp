@@ -15,7 +15,8 @@ std::string format(const char* pattern, double a, double b) {
 PhaseDecision classify_phase(const PhaseEvidence& e, const PhaseThresholds& t) {
   if (e.largest_cluster_fraction >= t.cluster_fraction && e.largest_cluster_spans_x) {
     return {"cluster", format("largest contact cluster holds %.4f >= %.4f of the particles and "
-                              "spans x", e.largest_cluster_fraction, t.cluster_fraction)};
+                              "spans x",
+                              e.largest_cluster_fraction, t.cluster_fraction)};
   }
   if (e.profile_max >= t.plug_phi && e.profile_min <= t.gas_phi) {
     const std::string profile =
@@ -31,8 +32,8 @@ PhaseDecision classify_phase(const PhaseEvidence& e, const PhaseThresholds& t) {
   const std::string flat =
       format("no plug and gas in the x profile (max %.4f, min %.4f)", e.profile_max, e.profile_min);
   if (e.mean_local_phi >= t.liquid_local_phi) {
-    return {"liquid", flat + format("; mean local phi %.4f >= %.4f", e.mean_local_phi,
-                                    t.liquid_local_phi)};
+    return {"liquid",
+            flat + format("; mean local phi %.4f >= %.4f", e.mean_local_phi, t.liquid_local_phi)};
   }
   return {"homogeneous-gas",
           flat + format("; mean local phi %.4f < %.4f", e.mean_local_phi, t.liquid_local_phi)};

@@ -26,10 +26,14 @@ int walled_axis(const Box& box) {
 
 std::string to_string(RdfNormalisation n) {
   switch (n) {
-    case RdfNormalisation::kSlab: return "slab";
-    case RdfNormalisation::kSlabAccessible: return "slab-accessible";
-    case RdfNormalisation::kNone: return "none";
-    case RdfNormalisation::kPeriodic: return "periodic";
+    case RdfNormalisation::kSlab:
+      return "slab";
+    case RdfNormalisation::kSlabAccessible:
+      return "slab-accessible";
+    case RdfNormalisation::kNone:
+      return "none";
+    case RdfNormalisation::kPeriodic:
+      return "periodic";
   }
   return "?";
 }
@@ -79,8 +83,8 @@ Rdf normalise_rdf(const RdfHistogram& histogram, const Box& box, std::size_t n_p
     out.volume = out.volume / box.length[axis] * h;
   }
   out.slab_thickness = h;
-  const bool corrected =
-      normalisation == RdfNormalisation::kSlab || normalisation == RdfNormalisation::kSlabAccessible;
+  const bool corrected = normalisation == RdfNormalisation::kSlab ||
+                         normalisation == RdfNormalisation::kSlabAccessible;
 
   const double n = static_cast<double>(n_particles);
   const double frames = std::max(1, histogram.frames());
@@ -91,8 +95,8 @@ Rdf normalise_rdf(const RdfHistogram& histogram, const Box& box, std::size_t n_p
     const double shell = 4.0 * kPi / 3.0 * (r2 * r2 * r2 - r1 * r1 * r1);
     double f = 1.0;
     if (corrected) {
-      f = 1.0 - 3.0 / (8.0 * h) * (std::pow(r2, 4) - std::pow(r1, 4)) /
-                    (r2 * r2 * r2 - r1 * r1 * r1);
+      f = 1.0 -
+          3.0 / (8.0 * h) * (std::pow(r2, 4) - std::pow(r1, 4)) / (r2 * r2 * r2 - r1 * r1 * r1);
     }
     const double ordered_pairs = 2.0 * histogram.pair_counts()[k] / frames;
     const double ideal = n * (n - 1.0) / out.volume * shell * f;

@@ -29,16 +29,16 @@ struct FrameRecord {
 struct AnalysisReport {
   std::string input_path;
   std::optional<std::string> scene_hash;
-  std::string creator;                  // /h5md/creator name and version
+  std::string creator;  // /h5md/creator name and version
   double diameter_m = 0.0;
-  std::string diameter_source;          // "file" (/parameters/derived) or "command line"
+  std::string diameter_source;  // "file" (/parameters/derived) or "command line"
   std::size_t n_particles = 0;
   std::size_t n_frames_in_file = 0;
-  Box box;                              // in units of d (last analysed frame)
+  Box box;  // in units of d (last analysed frame)
   std::array<std::string, 3> boundary;
   std::map<std::string, double> derived;  // /parameters/derived scalars, as stored
   AnalysisOptions options;
-  double rdf_r_max_used = 0.0;          // d, after the box limits
+  double rdf_r_max_used = 0.0;  // d, after the box limits
   std::size_t first = 0, last = 0, stride = 1;
   std::vector<FrameRecord> frames;
 
@@ -47,11 +47,11 @@ struct AnalysisReport {
   std::vector<double> x_profile, x_profile_centred, x_bin_centres_d;
   Rdf rdf;
   std::vector<Peak> q6_peaks_dense, q6_peaks_all;
-  std::string phase;                    // the most frequent frame label (ties: latest)
+  std::string phase;  // the most frequent frame label (ties: latest)
   std::map<std::string, int> phase_counts;
-  FrameMetrics mean;                    // frame average of the metrics (counts rounded)
+  FrameMetrics mean;  // frame average of the metrics (counts rounded)
 
-  FrameAnalysis last_frame;             // per-particle arrays of the last analysed frame
+  FrameAnalysis last_frame;  // per-particle arrays of the last analysed frame
   double median_frame_seconds = 0.0;
 };
 

@@ -30,8 +30,8 @@ class SphericalHarmonics {
 
  private:
   int l_;
-  std::vector<double> s_mm_;        // S_mm, m = 0..l
-  std::vector<double> a_, b_;       // a_lm, b_lm per (l', m) for l' <= l, row-major
+  std::vector<double> s_mm_;   // S_mm, m = 0..l
+  std::vector<double> a_, b_;  // a_lm, b_lm per (l', m) for l' <= l, row-major
 };
 
 }  // namespace vdwgran::analysis

@@ -90,9 +90,12 @@ json summary_json(const AnalysisReport& r) {
   j["peak_finding"] = {{"of", "frame-averaged q6 density of the dense particles"},
                        {"gaussian_sigma_bins", r.options.peaks.smoothing_bins},
                        {"min_relative_height", r.options.peaks.min_relative_height}};
-  j["frames"] = {{"first", r.first},     {"last", r.last},
-                 {"stride", r.stride},   {"count", r.frames.size()},
-                 {"in_file", r.n_frames_in_file}, {"steps", frames_steps},
+  j["frames"] = {{"first", r.first},
+                 {"last", r.last},
+                 {"stride", r.stride},
+                 {"count", r.frames.size()},
+                 {"in_file", r.n_frames_in_file},
+                 {"steps", frames_steps},
                  {"times", frames_times}};
   j["histograms"] = {{"q_edges", bin_edges(r.options.q_bins, 0.0, 1.0)},
                      {"q6", r.q6},
@@ -102,9 +105,10 @@ json summary_json(const AnalysisReport& r) {
                      {"z_values", z_values},
                      {"z", r.z},
                      {"z_dense", r.z_dense},
-                     {"contents", "frame-averaged probability densities; q bins on [0,1] "
-                                  "(last bin closed), Z one bin per integer (last bin "
-                                  "collects Z >= z_max)"}};
+                     {"contents",
+                      "frame-averaged probability densities; q bins on [0,1] "
+                      "(last bin closed), Z one bin per integer (last bin "
+                      "collects Z >= z_max)"}};
   j["rdf"] = {{"normalisation", r.rdf.normalisation},
               {"volume_d3", r.rdf.volume},
               {"slab_thickness_d", r.rdf.slab_thickness},
@@ -112,15 +116,15 @@ json summary_json(const AnalysisReport& r) {
               {"r_max_d", r.rdf_r_max_used},
               {"r_d", r.rdf.r_mid},
               {"g", r.rdf.g}};
-  j["x_profile"] = {{"bin_centres_d", r.x_bin_centres_d},
-                    {"bin_width_d", r.x_bin_centres_d.empty()
-                                        ? 0.0
-                                        : r.box.length[0] / r.x_bin_centres_d.size()},
-                    {"phi", r.x_profile},
-                    {"phi_centred", r.x_profile_centred},
-                    {"contents", "filling fraction per x bin (full Ly x Lz cross section), "
-                                 "frame average; phi_centred rolls each frame so its densest "
-                                 "region is in the middle bin first"}};
+  j["x_profile"] = {
+      {"bin_centres_d", r.x_bin_centres_d},
+      {"bin_width_d", r.x_bin_centres_d.empty() ? 0.0 : r.box.length[0] / r.x_bin_centres_d.size()},
+      {"phi", r.x_profile},
+      {"phi_centred", r.x_profile_centred},
+      {"contents",
+       "filling fraction per x bin (full Ly x Lz cross section), "
+       "frame average; phi_centred rolls each frame so its densest "
+       "region is in the middle bin first"}};
   j["time_series"] = {{"step", frames_steps},
                       {"time", frames_times},
                       {"phase", ts_phase},

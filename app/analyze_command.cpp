@@ -29,11 +29,12 @@ void run(AnalyzeArguments& a, const CLI::App& sub) {
   const analysis::AnalyzeResult result = analysis::run_analyze(q);
   if (!a.quiet) {
     const analysis::AnalysisReport& r = result.report;
-    std::printf("%s: %s, %zu frames (%zu..%zu), N = %zu, dense %.3f, crystalline %.3f of dense, "
-                "mean Z dense %.2f, %.3f s/frame\n",
-                r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last,
-                r.n_particles, r.mean.dense_fraction, r.mean.dense_crystalline_fraction,
-                r.mean.mean_z_dense, r.median_frame_seconds);
+    std::printf(
+        "%s: %s, %zu frames (%zu..%zu), N = %zu, dense %.3f, crystalline %.3f of dense, "
+        "mean Z dense %.2f, %.3f s/frame\n",
+        r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.n_particles,
+        r.mean.dense_fraction, r.mean.dense_crystalline_fraction, r.mean.mean_z_dense,
+        r.median_frame_seconds);
     std::printf("wrote %s and %s\n", result.analysis_path.c_str(), result.summary_path.c_str());
   }
 }
@@ -45,9 +46,10 @@ void add_analyze_command(CLI::App& app) {
   analysis::AnalyzeRequest& q = args->request;
   analysis::AnalysisOptions& o = q.options;
   analysis::PhaseThresholds& t = o.phase;
-  CLI::App* sub = app.add_subcommand(
-      "analyze", "Structure analysis of an H5MD trajectory: g(r), q6/q4, Z, solid bonds, "
-                 "clusters, x profile, phase label -> analysis.h5 and summary.json");
+  CLI::App* sub =
+      app.add_subcommand("analyze",
+                         "Structure analysis of an H5MD trajectory: g(r), q6/q4, Z, solid bonds, "
+                         "clusters, x profile, phase label -> analysis.h5 and summary.json");
   sub->add_option("input", q.input, "TRAJ.h5 or a run directory holding traj.h5")->required();
   sub->add_option("-o,--output", q.output,
                   "output directory, or FILE.h5 (default: next to the input)");
@@ -55,8 +57,7 @@ void add_analyze_command(CLI::App& app) {
   sub->add_option("--frames", q.frames,
                   "FIRST:LAST inclusive frame indices, negative from the end "
                   "(default: the second half of the frames)");
-  sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")
-      ->default_val(1);
+  sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")->default_val(1);
   sub->add_option("--diameter", args->diameter,
                   "particle diameter in the units of the stored positions (m for vdwgran); "
                   "required when the file has no /parameters/derived/diameter");
@@ -80,8 +81,7 @@ void add_analyze_command(CLI::App& app) {
       ->default_val(t.profile_bin_d);
   sub->add_option("--plug-phi", t.plug_phi, "plug bin: x-profile phi >= this")
       ->default_val(t.plug_phi);
-  sub->add_option("--gas-phi", t.gas_phi, "gas bin: x-profile phi <= this")
-      ->default_val(t.gas_phi);
+  sub->add_option("--gas-phi", t.gas_phi, "gas bin: x-profile phi <= this")->default_val(t.gas_phi);
   sub->add_option("--cluster-fraction", t.cluster_fraction,
                   "cluster state: largest spanning contact cluster holds >= this of N")
       ->default_val(t.cluster_fraction);

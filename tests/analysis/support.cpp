@@ -79,8 +79,8 @@ Positions random_sequential(std::mt19937_64& rng, const Box& box, std::size_t n,
   Positions all = existing, added;
   const double d2 = min_distance * min_distance;
   for (std::size_t tries = 0; added.size() < n && tries < 200 * n; ++tries) {
-    const Vec3 p = box.wrap({x0 + (x1 - x0) * u(rng), box.length[1] * u(rng),
-                             z0 + (z1 - z0) * u(rng)});
+    const Vec3 p =
+        box.wrap({x0 + (x1 - x0) * u(rng), box.length[1] * u(rng), z0 + (z1 - z0) * u(rng)});
     bool ok = true;
     for (const Vec3& q : all) {
       const Vec3 d = box.minimum_image(q - p);
@@ -130,8 +130,7 @@ hid_t group(hid_t loc, const char* name) {
   return H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
 }
 
-void dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims,
-             const void* data) {
+void dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims, const void* data) {
   hid_t space = dims.empty() ? H5Screate(H5S_SCALAR)
                              : H5Screate_simple(int(dims.size()), dims.data(), nullptr);
   hid_t d = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -140,14 +139,18 @@ void dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims,
   H5Sclose(space);
 }
 
+// Fixed-length strings; null_pad writes them as the simulator does (exactly as wide as the
+// longest, H5T_STR_NULLPAD, so "periodic" has no terminator), else null-terminated.
 void string_attribute(hid_t obj, const char* name, const std::vector<std::string>& values,
-                      bool scalar) {
+                      bool scalar, bool null_pad = false) {
   std::size_t width = 1;
-  for (const auto& v : values) width = std::max(width, v.size() + 1);
+  for (const auto& v : values) width = std::max(width, v.size() + (null_pad ? 0 : 1));
   std::string raw(width * values.size(), '\0');
-  for (std::size_t k = 0; k < values.size(); ++k) raw.replace(k * width, values[k].size(), values[k]);
+  for (std::size_t k = 0; k < values.size(); ++k)
+    raw.replace(k * width, values[k].size(), values[k]);
   hid_t t = H5Tcopy(H5T_C_S1);
   H5Tset_size(t, width);
+  if (null_pad) H5Tset_strpad(t, H5T_STR_NULLPAD);
   const hsize_t n = values.size();
   hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
   hid_t a = H5Acreate2(obj, name, t, space, H5P_DEFAULT, H5P_DEFAULT);
@@ -197,7 +200,7 @@ void write_h5md(const H5mdFile& f) {
   int_attribute(box, "dimension", {3});
   std::vector<std::string> boundary;
   for (int k = 0; k < 3; ++k) boundary.push_back(f.box.periodic[k] ? "periodic" : "none");
-  string_attribute(box, "boundary", boundary, false);
+  string_attribute(box, "boundary", boundary, false, true);
   const std::size_t nf = f.frames.size();
   const std::size_t n = nf > 0 ? f.frames[0].size() : 0;
   std::vector<std::int64_t> steps(nf);

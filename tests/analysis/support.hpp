@@ -18,10 +18,10 @@ struct Configuration {
 };
 
 // Lattices with nearest-neighbour distance 1 (= d) in fully periodic boxes of n cells.
-Configuration fcc(int n);                    // cubic cell a = sqrt(2), 4 atoms
-Configuration hcp(int nx, int ny, int nz);   // ideal c/a = sqrt(8/3), orthorhombic 4-atom cell
-Configuration bcc(int n);                    // a = 2/sqrt(3), 8 neighbours at 1
-Configuration sc(int n);                     // a = 1
+Configuration fcc(int n);                   // cubic cell a = sqrt(2), 4 atoms
+Configuration hcp(int nx, int ny, int nz);  // ideal c/a = sqrt(8/3), orthorhombic 4-atom cell
+Configuration bcc(int n);                   // a = 2/sqrt(3), 8 neighbours at 1
+Configuration sc(int n);                    // a = 1
 
 // Rotation matrix from a uniformly random unit quaternion.
 std::array<std::array<double, 3>, 3> random_rotation(std::mt19937_64& rng);

@@ -59,7 +59,8 @@ TEST(Clusters, SolidBondMaskSplitsClusters) {
   const std::vector<Pair> bonds = find_pairs(box, p, 1.01);
   std::vector<std::uint8_t> use(bonds.size(), 1);
   use[2] = 0;  // bond 2-3
-  const Clusters c = find_clusters(box, p.size(), bonds, std::vector<std::uint8_t>(p.size(), 1), use);
+  const Clusters c =
+      find_clusters(box, p.size(), bonds, std::vector<std::uint8_t>(p.size(), 1), use);
   EXPECT_EQ(c.size, (std::vector<int>{3, 3}));
   EXPECT_EQ(c.label, (std::vector<int>{0, 0, 0, 1, 1, 1}));
 }

@@ -37,7 +37,8 @@ test::H5mdFile two_phase_file(const fs::path& path, int frames = 3) {
   for (int k = 0; k < 6; ++k)
     for (int j = 0; j < 7; ++j)
       for (int i = 0; i < 8; ++i)
-        for (const Vec3& b : basis) base.push_back(Vec3{0.2, 0.0, 0.8} + a * Vec3{i + b.x, j + b.y, k + b.z});
+        for (const Vec3& b : basis)
+          base.push_back(Vec3{0.2, 0.0, 0.8} + a * Vec3{i + b.x, j + b.y, k + b.z});
   for (int t = 0; t < frames; ++t) {
     Positions p = base;
     const Positions gas = test::random_sequential(rng, f.box, 150, 1.3, 15.0, 37.0, 0.5, 9.5, p);

@@ -21,8 +21,8 @@ std::set<std::pair<int, int>> brute_force(const Box& box, const Positions& p, do
   return pairs;
 }
 
-void expect_same_as_brute_force(const Box& box, const Positions& p, double cutoff,
-                                int reach = 0, int shifts = -1) {
+void expect_same_as_brute_force(const Box& box, const Positions& p, double cutoff, int reach = 0,
+                                int shifts = -1) {
   const CellList cells(box, p, cutoff);
   if (reach > 0) {
     EXPECT_EQ(cells.reach(), reach);

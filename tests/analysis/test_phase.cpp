@@ -34,21 +34,21 @@ Positions fcc_block(int nx, int ny, int nz, Vec3 offset) {
 FrameAnalysis analyse(const Box& box, const Positions& p) {
   AnalysisOptions o;
   const FrameAnalysis a = analyze_frame(box, p, o);
-  std::printf("%-16s N=%zu dense=%.3f xtal(dense)=%.3f meanZdense=%.2f largest=%.3f spans=%d "
-              "profile[%.3f, %.3f] mean_phi_loc=%.3f -> %s\n",
-              a.phase.label.c_str(), p.size(), a.metrics.dense_fraction,
-              a.metrics.dense_crystalline_fraction, a.metrics.mean_z_dense,
-              a.evidence.largest_cluster_fraction, a.evidence.largest_cluster_spans_x,
-              a.evidence.profile_min, a.evidence.profile_max, a.metrics.mean_local_phi,
-              a.phase.reason.c_str());
+  std::printf(
+      "%-16s N=%zu dense=%.3f xtal(dense)=%.3f meanZdense=%.2f largest=%.3f spans=%d "
+      "profile[%.3f, %.3f] mean_phi_loc=%.3f -> %s\n",
+      a.phase.label.c_str(), p.size(), a.metrics.dense_fraction,
+      a.metrics.dense_crystalline_fraction, a.metrics.mean_z_dense,
+      a.evidence.largest_cluster_fraction, a.evidence.largest_cluster_spans_x,
+      a.evidence.profile_min, a.evidence.profile_max, a.metrics.mean_local_phi,
+      a.phase.reason.c_str());
   return a;
 }
 
 Positions with_gas(const Box& box, Positions p, std::size_t n_gas, double x0, double x1,
                    std::uint64_t seed, double min_distance = 1.3) {
   std::mt19937_64 rng(seed);
-  const Positions gas =
-      test::random_sequential(rng, box, n_gas, min_distance, x0, x1, 0.5, 9.5, p);
+  const Positions gas = test::random_sequential(rng, box, n_gas, min_distance, x0, x1, 0.5, 9.5, p);
   p.insert(p.end(), gas.begin(), gas.end());
   return p;
 }

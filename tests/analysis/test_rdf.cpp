@@ -19,14 +19,15 @@ Box walled_box() {
   return b;
 }
 
-RdfHistogram sample(const Box& box, double z0, double z1, int frames, std::size_t n,
-                    double r_max, double dr, std::uint64_t seed) {
+RdfHistogram sample(const Box& box, double z0, double z1, int frames, std::size_t n, double r_max,
+                    double dr, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   RdfHistogram h(r_max, dr);
   for (int f = 0; f < frames; ++f) {
     const Positions p = test::uniform_points(rng, n, 0.0, box.length[0], box.length[1], z0, z1);
     CellList cells(box, p, h.r_max());
-    cells.for_each_pair([&](std::int32_t, std::int32_t, Vec3, double r2) { h.add_pair(std::sqrt(r2)); });
+    cells.for_each_pair(
+        [&](std::int32_t, std::int32_t, Vec3, double r2) { h.add_pair(std::sqrt(r2)); });
     h.add_frame();
   }
   return h;
@@ -75,7 +76,8 @@ TEST(Rdf, CumulativeCountEqualsBruteForce) {
   const Positions p = test::uniform_points(rng, 1200, 0.0, 16.0, 12.0, 0.0, 8.0);
   RdfHistogram h(5.0, 0.05);
   CellList cells(box, p, h.r_max());
-  cells.for_each_pair([&](std::int32_t, std::int32_t, Vec3, double r2) { h.add_pair(std::sqrt(r2)); });
+  cells.for_each_pair(
+      [&](std::int32_t, std::int32_t, Vec3, double r2) { h.add_pair(std::sqrt(r2)); });
   h.add_frame();
   const Rdf g = normalise_rdf(h, box, p.size(), RdfNormalisation::kSlab);
   std::vector<double> brute(h.bins(), 0.0);

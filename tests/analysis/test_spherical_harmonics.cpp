@@ -14,8 +14,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::vector<Vec3> directions() {
-  std::vector<Vec3> v = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0},
-                         {1, 1, 1}, {0.3, -0.2, -0.9}};
+  std::vector<Vec3> v = {{0, 0, 1},  {0, 0, -1}, {1, 0, 0},        {0, 1, 0},
+                         {-1, 0, 0}, {1, 1, 1},  {0.3, -0.2, -0.9}};
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g(0.0, 1.0);
   for (int k = 0; k < 200; ++k) v.push_back({g(rng), g(rng), g(rng)});

@@ -25,7 +25,8 @@ TEST(Timing, TwentySixThousandParticleFrame) {
   for (int k = 0; k < 12; ++k)
     for (int j = 0; j < 14; ++j)
       for (int i = 0; i < 30; ++i)
-        for (const Vec3& b : basis) p.push_back(Vec3{1.0, 0.1, 0.7} + a * Vec3{i + b.x, j + b.y, k + b.z});
+        for (const Vec3& b : basis)
+          p.push_back(Vec3{1.0, 0.1, 0.7} + a * Vec3{i + b.x, j + b.y, k + b.z});
   std::mt19937_64 rng(1);
   const Positions gas = test::uniform_points(rng, 26000 - p.size(), 46.0, 158.0, 20.0, 0.5, 18.0);
   p.insert(p.end(), gas.begin(), gas.end());
@@ -51,9 +52,10 @@ TEST(Timing, TwentySixThousandParticleFrame) {
   std::sort(short_range.begin(), short_range.end());
   std::printf("26000-particle frame without g(r): median %.3f s\n", short_range[2]);
   std::sort(seconds.begin(), seconds.end());
-  std::printf("26000-particle frame: median %.3f s (min %.3f, max %.3f) over 5 runs, one thread; "
-              "phase %s\n",
-              seconds[2], seconds[0], seconds[4], result.phase.label.c_str());
+  std::printf(
+      "26000-particle frame: median %.3f s (min %.3f, max %.3f) over 5 runs, one thread; "
+      "phase %s\n",
+      seconds[2], seconds[0], seconds[4], result.phase.label.c_str());
   EXPECT_EQ(result.phase.label, "PC-gas");
   EXPECT_LT(seconds[2], 5.0);
 }
