@@ -76,6 +76,8 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
   const Clusters solid_clusters = find_clusters(box, n, bonds, solid.crystalline, solid.is_solid);
   out.cluster_label = contact.label;
   out.solid_cluster_label = solid_clusters.label;
+  const Clusters dense_clusters = find_clusters(box, n, bonds, out.dense);
+  out.dense_cluster_label = dense_clusters.label;
 
   // Histograms, all particles and the dense part.
   FrameHistograms& h = out.histograms;
@@ -108,6 +110,7 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
   m.mean_local_phi = mean(out.local_phi);
   m.largest_cluster = contact.largest();
   m.largest_solid_cluster = solid_clusters.largest();
+  m.largest_dense_cluster = dense_clusters.largest();
 
   PhaseEvidence& e = out.evidence;
   e.largest_cluster_fraction = contact.largest() / nn;

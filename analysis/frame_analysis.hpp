@@ -37,7 +37,7 @@ struct FrameMetrics {
   double mean_z = 0.0, mean_z_dense = 0.0;
   double mean_q6 = 0.0, mean_q6_dense = 0.0;
   double mean_local_phi = 0.0;
-  int largest_cluster = 0, largest_solid_cluster = 0;
+  int largest_cluster = 0, largest_solid_cluster = 0, largest_dense_cluster = 0;
   int n_dense = 0, n_crystalline = 0;
 };
 
@@ -50,6 +50,7 @@ struct FrameAnalysis {
   std::vector<double> local_phi;
   std::vector<int> cluster_label;        // contact clusters of all particles (bonds < r_c)
   std::vector<int> solid_cluster_label;  // crystalline particles joined by solid bonds
+  std::vector<int> dense_cluster_label;  // dense particles joined by bonds < r_c
   FrameHistograms histograms;
   FrameMetrics metrics;
   PhaseEvidence evidence;

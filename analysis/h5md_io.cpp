@@ -563,6 +563,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
           per_frame(r, [](auto& x) { return x.metrics.largest_cluster; }));
     write(g.get(), "largest_solid_cluster",
           per_frame(r, [](auto& x) { return x.metrics.largest_solid_cluster; }));
+    write(g.get(), "largest_dense_cluster",
+          per_frame(r, [](auto& x) { return x.metrics.largest_dense_cluster; }));
     write(g.get(), "largest_cluster_fraction",
           per_frame(r, [](auto& x) { return x.evidence.largest_cluster_fraction; }));
     write(g.get(), "largest_cluster_spans_x",
@@ -640,6 +642,7 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "local_phi", a.local_phi);
     write(g.get(), "cluster_label", a.cluster_label);
     write(g.get(), "solid_cluster_label", a.solid_cluster_label);
+    write(g.get(), "dense_cluster_label", a.dense_cluster_label);
   }
   check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
 }

@@ -64,6 +64,11 @@ TEST(Phase, FccSlabPlusDiluteGasIsPcGas) {
   int bulk = 0;
   for (std::size_t i = 0; i < 1344; ++i) bulk += a.z[i] == 12 && std::abs(a.q6[i] - 0.57452) < 1e-4;
   EXPECT_GT(bulk, 600);
+  // The slab is one dense cluster and one solid cluster; gas particles are in neither.
+  EXPECT_EQ(a.metrics.largest_dense_cluster, 1344);
+  EXPECT_GT(a.metrics.largest_solid_cluster, 1200);
+  EXPECT_EQ(a.dense_cluster_label[0], 0);
+  EXPECT_EQ(a.dense_cluster_label.back(), -1);
 }
 
 TEST(Phase, RandomDensePackingPlusGasIsRcpGas) {
