@@ -59,3 +59,18 @@ if(TARGET vdwgran)
                    -DEXPECT_RC=2 "-DEXPECT_TEXT=no such file" -P ${EXPECT})
   set_tests_properties(analysis_cli_missing_input PROPERTIES LABELS unit)
 endif()
+
+# The simulator's own output, end to end: a short run of the demo scene, then analyze.
+if(TARGET vdwgran AND EXISTS ${CMAKE_SOURCE_DIR}/sim/scenes/demo.toml)
+  set(SIM_RUN ${CMAKE_CURRENT_BINARY_DIR}/sim_run)
+  add_test(NAME analysis_sim_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SIM_RUN})
+  set_tests_properties(analysis_sim_clean PROPERTIES LABELS unit FIXTURES_SETUP analysis_sim_clean)
+  add_test(NAME analysis_sim_run
+           COMMAND $<TARGET_FILE:vdwgran> run ${CMAKE_SOURCE_DIR}/sim/scenes/demo.toml -o ${SIM_RUN}
+                   --set run.steps=2000 --set run.snapshot_every=1000 --threads 1)
+  set_tests_properties(analysis_sim_run PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED analysis_sim_clean FIXTURES_SETUP analysis_sim_run)
+  add_test(NAME analysis_cli_sim_output COMMAND $<TARGET_FILE:vdwgran> analyze ${SIM_RUN} --frames 0:-1)
+  set_tests_properties(analysis_cli_sim_output PROPERTIES LABELS unit
+                       FIXTURES_REQUIRED analysis_sim_run)
+endif()
