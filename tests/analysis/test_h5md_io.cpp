@@ -1,5 +1,6 @@
 // Reading H5MD files, the outputs of run_analyze, and bad input as InputError.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -19,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("vdwgran_analysis_test_" + name);
+  // Per process, so that two builds running their tests at once do not share files.
+  const fs::path dir = fs::temp_directory_path() /
+                       ("vdwgran_analysis_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
