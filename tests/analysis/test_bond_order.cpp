@@ -79,6 +79,29 @@ TEST(BondOrder, RandomlyRotatedLattices) {
   }
 }
 
+TEST(BondOrder, IcosahedronCentre) {
+  // PHYSICS.md: q6 = 0.66332; q4 = 0 by icosahedral symmetry.
+  const double g = (1.0 + std::sqrt(5.0)) / 2.0, s = 1.0 / std::sqrt(1.0 + g * g);
+  Positions p = {{0, 0, 0}};
+  for (double a : {-1.0, 1.0}) {
+    for (double b : {-g, g}) {
+      p.push_back(s * Vec3{0, a, b});
+      p.push_back(s * Vec3{a, b, 0});
+      p.push_back(s * Vec3{b, 0, a});
+    }
+  }
+  Box open;
+  open.periodic = {false, false, false};
+  const std::vector<Pair> all = find_pairs(open, p, 1.01);
+  std::vector<Pair> spokes;
+  for (const Pair& b : all) {
+    if (b.i == 0) spokes.push_back(b);
+  }
+  ASSERT_EQ(spokes.size(), 12u);
+  EXPECT_NEAR(bond_order(p.size(), spokes, 6).q[0], 0.66332, 5e-6);
+  EXPECT_NEAR(bond_order(p.size(), spokes, 4).q[0], 0.0, 1e-12);
+}
+
 TEST(BondOrder, NoNeighboursGivesZeroAndOneNeighbourGivesOne) {
   Box box;
   box.length = {20, 20, 20};
