@@ -216,6 +216,8 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     if (frame + stride < frame) break;  // overflow guard
   }
 
+  r.last = r.frames.back().index;  // the last frame analysed (stride may stop short of LAST)
+
   // Frame averages.
   const double qw = 1.0 / options.q_bins;
   r.q6 = to_density(sum_rows(r.frames, &FrameHistograms::q6), qw);

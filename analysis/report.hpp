@@ -38,8 +38,8 @@ struct AnalysisReport {
   std::array<std::string, 3> boundary;
   std::map<std::string, double> derived;  // /parameters/derived scalars, as stored
   AnalysisOptions options;
-  double rdf_r_max_used = 0.0;  // d, after the box limits
-  std::size_t first = 0, last = 0, stride = 1;
+  double rdf_r_max_used = 0.0;                  // d, after the box limits
+  std::size_t first = 0, last = 0, stride = 1;  // last: the last frame analysed
   std::vector<FrameRecord> frames;
 
   // Frame averages: histograms as densities, the x profile as filling fraction.

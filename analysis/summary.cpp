@@ -134,7 +134,6 @@ json summary_json(const AnalysisReport& r) {
                       {"mean_Z", ts_z},
                       {"mean_Z_dense", ts_z_dense},
                       {"largest_cluster_fraction", ts_cluster}};
-  j["timing"] = {{"median_frame_seconds", r.median_frame_seconds}, {"threads", 1}};
   return j;
 }
 

@@ -118,9 +118,24 @@ TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
   EXPECT_TRUE(fcc_peak) << j["q6_peaks"].dump();
   EXPECT_NEAR(j["mean_Z_dense"].get<double>(), 10.0, 2.0);
   EXPECT_LT(fs::file_size(dir / "summary.json"), 100000u);
-  // Default frames: the second half.
+  // Default frames: the second half. A stride ends on the last frame it reaches.
   q.frames = "";
   EXPECT_EQ(run_analyze(q).report.first, 2u);
+  q.frames = "0:3";
+  q.stride = 2;
+  const AnalysisReport strided = run_analyze(q).report;
+  EXPECT_EQ(strided.frames.size(), 2u);
+  EXPECT_EQ(strided.last, 2u);
+  // Same input, same options: the same summary, byte for byte.
+  q.stride = 1;
+  q.summary = (dir / "again.json").string();
+  run_analyze(q);
+  q.summary = (dir / "again2.json").string();
+  run_analyze(q);
+  std::ifstream a(dir / "again.json"), b(dir / "again2.json");
+  const std::string sa((std::istreambuf_iterator<char>(a)), {}),
+      sb((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_EQ(sa, sb);
 }
 
 TEST(RunAnalyze, OutputDirectoryAndFile) {
