@@ -12,7 +12,8 @@ option(VDWGRAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(VDWGRAN_NATIVE "Tune for this CPU (-march=native): results may differ across machines" OFF)
 
 # Bit-exact results: no fused multiply-add contraction, no fast-math.
-set(VDWGRAN_FP_FLAGS -ffp-contract=off -fno-fast-math)
+# -fno-math-errno only drops the errno write of sqrt(negative): it changes no result.
+set(VDWGRAN_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno)
 add_compile_options(${VDWGRAN_FP_FLAGS} -Wall -Wextra)
 if(VDWGRAN_NATIVE)
   add_compile_options(-march=native)
@@ -46,6 +47,7 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/analysis/CMakeLists.txt)
   add_subdirectory(analysis)
 endif()
 add_subdirectory(app)
+add_subdirectory(bench)
 
 enable_testing()
 add_subdirectory(tests)

@@ -218,10 +218,16 @@ TrajectoryWriter::~TrajectoryWriter() {
 void TrajectoryWriter::append_frame(const State& s, double time) {
   Impl& m = *impl_;
   m.buffer.resize(3 * m.n);
-  for (std::size_t i = 0; i < m.n; ++i) m.buffer[3 * i] = s.x[i], m.buffer[3 * i + 1] = s.y[i], m.buffer[3 * i + 2] = s.z[i];
+  // Rows in particle-id order, whatever the storage order.
+  for (std::size_t i = 0; i < m.n; ++i) {
+    double* row = &m.buffer[3 * std::size_t(s.id[i])];
+    row[0] = s.x[i], row[1] = s.y[i], row[2] = s.z[i];
+  }
   m.position.append(s.step, time, m.buffer.data());
-  for (std::size_t i = 0; i < m.n; ++i)
-    m.buffer[3 * i] = s.vx[i], m.buffer[3 * i + 1] = s.vy[i], m.buffer[3 * i + 2] = s.vz[i];
+  for (std::size_t i = 0; i < m.n; ++i) {
+    double* row = &m.buffer[3 * std::size_t(s.id[i])];
+    row[0] = s.vx[i], row[1] = s.vy[i], row[2] = s.vz[i];
+  }
   m.velocity.append(s.step, time, m.buffer.data());
 }
 

@@ -6,7 +6,8 @@
 namespace vdwgran {
 namespace {
 
-// The distinct cells at offsets -1, 0, +1 from c along a side of n cells (periodic or not).
+// The distinct cells at offsets -1, 0, +1 from c along a side of n cells (periodic or not),
+// in increasing order.
 int neighbour_cells(int c, int n, bool periodic, int out[3]) {
   int k = 0;
   for (int o = -1; o <= 1; ++o) {
@@ -24,118 +25,149 @@ int neighbour_cells(int c, int n, bool periodic, int out[3]) {
 
 }  // namespace
 
-void NeighbourList::build_lists(const State& s, std::vector<std::uint32_t>& list,
-                                std::vector<std::uint32_t>& count, std::size_t& stride) const {
-  const std::size_t n = s.size();
-  const double rc = reach_ + skin_, rc2 = rc * rc;
+// Cells of side >= reach + skin over x in [0, Lx), y in [0, Ly), z over the particles' span.
+struct NeighbourList::Grid {
+  int ncx, ncy, ncz;
+  double sx, sy, sz, zmin;
+  std::size_t cells() const { return std::size_t(ncx) * ncy * ncz; }
+  void cell_of(double x, double y, double z, int& cx, int& cy, int& cz) const {
+    cx = std::min(ncx - 1, int(x * sx));
+    cy = std::min(ncy - 1, int(y * sy));
+    cz = std::min(ncz - 1, int((z - zmin) * sz));
+  }
+  std::uint32_t index(int cx, int cy, int cz) const { return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx); }
+};
+
+NeighbourList::Grid NeighbourList::grid(const State& s) const {
+  const double rc = reach_ + skin_;
   double zmin = 0, zmax = 0;
-  if (n) {
+  if (s.size()) {
     auto [lo, hi] = std::minmax_element(s.z.begin(), s.z.end());
     zmin = *lo, zmax = *hi;
   }
-  const int ncx = std::max(1, int(box_.lx / rc)), ncy = std::max(1, int(box_.ly / rc));
-  const int ncz = std::max(1, int((zmax - zmin) / rc) + 1);
-  const double sx = ncx / box_.lx, sy = ncy / box_.ly, sz = 1.0 / rc;
-  auto cell_of = [&](std::size_t i, int& cx, int& cy, int& cz) {
-    cx = std::min(ncx - 1, int(s.x[i] * sx));
-    cy = std::min(ncy - 1, int(s.y[i] * sy));
-    cz = std::min(ncz - 1, int((s.z[i] - zmin) * sz));
-  };
+  Grid g;
+  g.ncx = std::max(1, int(box_.lx / rc));
+  g.ncy = std::max(1, int(box_.ly / rc));
+  g.ncz = std::max(1, int((zmax - zmin) / rc) + 1);
+  g.sx = g.ncx / box_.lx, g.sy = g.ncy / box_.ly, g.sz = 1.0 / rc, g.zmin = zmin;
+  return g;
+}
 
-  // Counting sort of particles into cells, in index order within a cell.
-  const std::size_t ncell = std::size_t(ncx) * ncy * ncz;
-  std::vector<std::uint32_t> start(ncell + 1, 0), members(n);
-  std::vector<std::uint32_t> cell(n);
+// Counting sort of the slots into cells: order[] lists the slots cell by cell, `start` the
+// first position of each cell.
+static std::vector<std::uint32_t> sort_into_cells(const State& s, const NeighbourList::Grid& g,
+                                                  std::vector<std::uint32_t>& start) {
+  const std::size_t n = s.size();
+  std::vector<std::uint32_t> cell(n), order(n);
+  start.assign(g.cells() + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     int cx, cy, cz;
-    cell_of(i, cx, cy, cz);
-    cell[i] = std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx);
+    g.cell_of(s.x[i], s.y[i], s.z[i], cx, cy, cz);
+    cell[i] = g.index(cx, cy, cz);
     ++start[cell[i] + 1];
   }
-  for (std::size_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell[i]]++] = std::uint32_t(i);
-  }
+  for (std::size_t c = 0; c < g.cells(); ++c) start[c + 1] += start[c];
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order[fill[cell[i]]++] = std::uint32_t(i);
+  return order;
+}
 
-  count.assign(n, 0);
-  bool overflow = true;
-  while (overflow) {
-    overflow = false;
-    list.assign(n * stride, 0);
-#pragma omp parallel for schedule(static) reduction(|| : overflow)
-    for (std::size_t i = 0; i < n; ++i) {
-      int cx, cy, cz;
-      cell_of(i, cx, cy, cz);
-      int ox[3], oy[3], oz[3];
-      int nx = neighbour_cells(cx, ncx, true, ox), ny = neighbour_cells(cy, ncy, true, oy);
-      int nz = neighbour_cells(cz, ncz, false, oz);
-      std::uint32_t k = 0;
-      std::uint32_t* out = list.data() + i * stride;
-      for (int a = 0; a < nz; ++a)
-        for (int b = 0; b < ny; ++b)
-          for (int c = 0; c < nx; ++c) {
-            std::size_t cc = (std::size_t(oz[a]) * ncy + oy[b]) * ncx + ox[c];
-            for (std::uint32_t m = start[cc]; m < start[cc + 1]; ++m) {
-              std::uint32_t j = members[m];
-              if (j == i) continue;
-              double dx = PeriodicBox::wrap_delta(s.x[j] - s.x[i], box_.lx);
-              double dy = PeriodicBox::wrap_delta(s.y[j] - s.y[i], box_.ly);
-              double dz = s.z[j] - s.z[i];
-              if (dx * dx + dy * dy + dz * dz < rc2) {
-                if (k < stride) out[k] = j;
-                ++k;
-              }
-            }
+std::vector<std::uint32_t> NeighbourList::spatial_order(const State& s) const {
+  std::vector<std::uint32_t> start;
+  return sort_into_cells(s, grid(s), start);
+}
+
+// Two passes over the same cells: count each row, then fill it at its offset.
+void NeighbourList::build_rows(const State& s) {
+  const std::size_t n = s.size();
+  const double rc2 = (reach_ + skin_) * (reach_ + skin_);
+  const Grid g = grid(s);
+  std::vector<std::uint32_t> start;
+  const std::vector<std::uint32_t> members = sort_into_cells(s, g, start);
+
+  // Visits the partners j > i of i within reach + skin, in a fixed order.
+  auto for_partners = [&](std::size_t i, auto&& visit) {
+    int cx, cy, cz;
+    g.cell_of(s.x[i], s.y[i], s.z[i], cx, cy, cz);
+    int ox[3], oy[3], oz[3];
+    const int nx = neighbour_cells(cx, g.ncx, true, ox), ny = neighbour_cells(cy, g.ncy, true, oy);
+    const int nz = neighbour_cells(cz, g.ncz, false, oz);
+    for (int a = 0; a < nz; ++a)
+      for (int b = 0; b < ny; ++b)
+        for (int c = 0; c < nx; ++c) {
+          const std::uint32_t cc = g.index(ox[c], oy[b], oz[a]);
+          for (std::uint32_t m = start[cc]; m < start[cc + 1]; ++m) {
+            const std::uint32_t j = members[m];
+            if (j <= i) continue;  // half list: the pair belongs to its lower slot
+            const double dx = PeriodicBox::wrap_delta(s.x[j] - s.x[i], box_.lx);
+            const double dy = PeriodicBox::wrap_delta(s.y[j] - s.y[i], box_.ly);
+            const double dz = s.z[j] - s.z[i];
+            if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
           }
-      count[i] = k;
-      if (k > stride) overflow = true;
-    }
-    if (overflow) {
-      std::uint32_t most = *std::max_element(count.begin(), count.end());
-      stride = std::max<std::size_t>(2 * stride, most + 4);
-    }
+        }
+  };
+
+  offset_.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = 0;
+    for_partners(i, [&](std::uint32_t) { ++k; });
+    offset_[i + 1] = k;
+  }
+  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
+  list_.resize(offset_[n]);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* out = &list_[offset_[i]];
+    for_partners(i, [&](std::uint32_t j) { *out++ = j; });
   }
 }
 
-void NeighbourList::build(const State& s) {
+void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* order) {
   const std::size_t n = s.size();
-  if (stride_ == 0) stride_ = 16;
-  std::vector<std::uint32_t> list, count;
-  std::size_t stride = stride_;
-  build_lists(s, list, count, stride);
+  std::vector<std::uint32_t> old_offset, old_list;
+  old_offset.swap(offset_);
+  old_list.swap(list_);
+  build_rows(s);
 
   // Carry the contact flag of every pair that was already listed.
-  std::vector<std::uint8_t> touching(n * stride, 0);
+  std::vector<std::uint8_t> touching(list_.size(), 0);
   if (!touching_.empty()) {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t* old = &list_[i * stride_];
-      for (std::uint32_t k = 0; k < count[i]; ++k) {
-        std::uint32_t j = list[i * stride + k];
-        for (std::uint32_t m = 0; m < count_[i]; ++m)
-          if (old[m] == j) {
-            touching[i * stride + k] = touching_[i * stride_ + m];
+      const std::uint32_t oi = order ? (*order)[i] : std::uint32_t(i);  // slots at the last build
+      for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
+        const std::uint32_t oj = order ? (*order)[list_[e]] : list_[e];
+        const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);  // where it was listed
+        for (std::size_t m = old_offset[lo]; m < old_offset[lo + 1]; ++m)
+          if (old_list[m] == hi) {
+            touching[e] = touching_[m];
             break;
           }
       }
     }
   }
-  list_.swap(list);
-  count_.swap(count);
   touching_.swap(touching);
-  stride_ = stride;
+  build_reverse();
   ref_x_ = s.x, ref_y_ = s.y, ref_z_ = s.z;
   ++builds_;
 }
 
+void NeighbourList::build_reverse() {
+  const std::size_t n = offset_.empty() ? 0 : offset_.size() - 1;
+  reverse_offset_.assign(n + 1, 0);
+  for (std::uint32_t j : list_) ++reverse_offset_[j + 1];
+  for (std::size_t j = 0; j < n; ++j) reverse_offset_[j + 1] += reverse_offset_[j];
+  reverse_.resize(list_.size());
+  std::vector<std::uint32_t> fill(reverse_offset_.begin(), reverse_offset_.end() - 1);
+  for (std::size_t e = 0; e < list_.size(); ++e) reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
+}
+
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags, long builds) {
-  stride_ = stride_ ? stride_ : 16;
-  std::size_t stride = stride_;
-  build_lists(reference, list_, count_, stride);
-  stride_ = stride;
+  build_rows(reference);
   touching_ = flags;
-  touching_.resize(reference.size() * stride_, 0);
+  touching_.resize(list_.size(), 0);
+  build_reverse();
   ref_x_ = reference.x, ref_y_ = reference.y, ref_z_ = reference.z;
   builds_ = builds;
 }
@@ -143,11 +175,11 @@ void NeighbourList::restore(const State& reference, const std::vector<std::uint8
 double NeighbourList::max_displacement_sq(const State& s) const {
   double worst = 0;
   const std::size_t n = s.size();
-#pragma omp parallel for schedule(static) reduction(max : worst)
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    double dx = PeriodicBox::wrap_delta(s.x[i] - ref_x_[i], box_.lx);
-    double dy = PeriodicBox::wrap_delta(s.y[i] - ref_y_[i], box_.ly);
-    double dz = s.z[i] - ref_z_[i];
+    const double dx = PeriodicBox::wrap_delta(s.x[i] - ref_x_[i], box_.lx);
+    const double dy = PeriodicBox::wrap_delta(s.y[i] - ref_y_[i], box_.ly);
+    const double dz = s.z[i] - ref_z_[i];
     worst = std::max(worst, dx * dx + dy * dy + dz * dz);
   }
   return worst;

@@ -1,6 +1,8 @@
 // Cell list plus Verlet list with a skin (O(N)), periodic in x and y, open in z.
-// Full list: every pair appears in the lists of both partners, each list in a fixed order
-// (cells visited in a fixed order, particles by index), so each particle's force is summed
+// Half list in compressed rows: pair (i, j) is listed once, under i < j, in a fixed order
+// (cells visited in a fixed order, particles by slot); entry e in [first(i), first(i+1))
+// names a partner of i. The reverse index lists, for each j, the entries that name it, in
+// increasing order. A force summed over "own entries, then reverse entries" is thus summed
 // in the same order whatever the thread count.
 #pragma once
 #include <cstdint>
@@ -24,17 +26,28 @@ class NeighbourList {
  public:
   NeighbourList(PeriodicBox box, double reach, double skin) : box_(box), reach_(reach), skin_(skin) {}
 
+  // The storage order that walks the cells (z, then y, then x) with particles by slot within a
+  // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory.
+  std::vector<std::uint32_t> spatial_order(const State& s) const;
   // Rebuilds from the current positions and makes them the reference for `needs_rebuild`.
-  // Per-entry contact flags survive a rebuild for the pairs that stay in the list.
-  void build(const State& s);
+  // Per-entry contact flags survive a rebuild for the pairs that stay in the list; when the
+  // state was re-ordered since the last build, `order` (as from spatial_order) maps the slots.
+  void build(const State& s, const std::vector<std::uint32_t>* order = nullptr);
   // True when some particle has moved more than half the skin since the last build.
   double max_displacement_sq(const State& s) const;
   bool needs_rebuild(const State& s) const { return max_displacement_sq(s) > 0.25 * skin_ * skin_; }
 
-  std::uint32_t count(std::size_t i) const { return count_[i]; }
-  const std::uint32_t* neighbours(std::size_t i) const { return &list_[i * stride_]; }
-  std::uint8_t* touching(std::size_t i) { return &touching_[i * stride_]; }
-  const std::uint8_t* touching(std::size_t i) const { return &touching_[i * stride_]; }
+  std::size_t first(std::size_t i) const { return offset_[i]; }  // entries of i: [first(i), first(i+1))
+  std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
+  std::uint32_t partner(std::size_t e) const { return list_[e]; }
+  std::size_t entries() const { return list_.size(); }
+  // The entries whose partner is j, for j's share of the pair forces.
+  const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
+  const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }
+  // Whether each listed pair was in contact at the last force evaluation (new-contact counts).
+  std::vector<std::uint8_t>& touching() { return touching_; }
+  const std::vector<std::uint8_t>& touching() const { return touching_; }
+
   long builds() const { return builds_; }
   double cutoff() const { return reach_ + skin_; }
   const PeriodicBox& box() const { return box_; }
@@ -44,18 +57,20 @@ class NeighbourList {
   const std::vector<double>& reference_x() const { return ref_x_; }
   const std::vector<double>& reference_y() const { return ref_y_; }
   const std::vector<double>& reference_z() const { return ref_z_; }
-  const std::vector<std::uint8_t>& touching_flags() const { return touching_; }
   // Restores a list from saved reference positions and flags (resume).
   void restore(const State& reference, const std::vector<std::uint8_t>& flags, long builds);
 
+  struct Grid;
+
  private:
-  void build_lists(const State& s, std::vector<std::uint32_t>& list, std::vector<std::uint32_t>& count,
-                   std::size_t& stride) const;
+  Grid grid(const State& s) const;
+  void build_rows(const State& s);
+  void build_reverse();
 
   PeriodicBox box_;
   double reach_, skin_;
-  std::size_t stride_ = 0;
-  std::vector<std::uint32_t> list_, count_;
+  std::vector<std::uint32_t> offset_, list_;
+  std::vector<std::uint32_t> reverse_offset_, reverse_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;

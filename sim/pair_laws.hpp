@@ -27,6 +27,10 @@ struct ContactLaw {
   double dissipation_rate(double vn) const { return gamma * vn * vn; }
 };
 
+// The van der Waals laws are written without branches (selects instead of ifs): in the pair
+// loop the gap h falls on either side of 0 and of the cutoff at random, and a mispredicted
+// branch costs more than evaluating both sides.
+
 // Eq. (4), the shifted van der Waals law (vdw.model = "shifted"), attractive:
 //   |f| = H_shift d / (24 (h + d/c)^2) for 0 < h <= h_c, zero elsewhere;
 //   U(h) = -H_shift d / 24 [1/(h + d/c) - 1/(h_c + d/c)], constant U(0) for h <= 0.
@@ -35,11 +39,11 @@ struct VdwShifted {
   double offset;     // d / c, m
   double cutoff;     // h_c, m
   ForceEnergy eval(double h) const {
-    if (h > cutoff) return {0.0, 0.0};
-    double tail = 1.0 / (cutoff + offset);
-    if (h <= 0.0) return {0.0, -prefactor * (1.0 / offset - tail)};
-    double s = 1.0 / (h + offset);
-    return {prefactor * s * s, -prefactor * (s - tail)};
+    const double s = 1.0 / ((h > 0.0 ? h : 0.0) + offset);
+    const bool inside = h <= cutoff;
+    const double force = h > 0.0 && inside ? prefactor * s * s : 0.0;
+    const double energy = inside ? -prefactor * (s - 1.0 / (cutoff + offset)) : 0.0;
+    return {force, energy};
   }
 };
 
@@ -51,13 +55,13 @@ struct VdwHamaker {
   double saturation;  // h0, m
   double cutoff;      // h_c, m
   ForceEnergy eval(double h) const {
-    if (h > cutoff) return {0.0, 0.0};
-    double tail = 1.0 / cutoff;
-    if (h > saturation) return {prefactor / (h * h), -prefactor * (1.0 / h - tail)};
-    double f0 = prefactor / (saturation * saturation);
-    double u0 = -prefactor * (1.0 / saturation - tail);
-    double hh = h > 0.0 ? h : 0.0;
-    return {h > 0.0 ? f0 : 0.0, u0 + f0 * (hh - saturation)};
+    const double hs = h > saturation ? h : saturation;
+    const bool inside = h <= cutoff;
+    const double force = h > 0.0 && inside ? prefactor / (hs * hs) : 0.0;
+    const double tail = 1.0 / cutoff, f0 = prefactor / (saturation * saturation);
+    const double plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > 0.0 ? h : 0.0) - saturation);
+    const double energy = !inside ? 0.0 : h > saturation ? -prefactor * (1.0 / hs - tail) : plateau;
+    return {force, energy};
   }
 };
 

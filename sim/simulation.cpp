@@ -15,10 +15,9 @@ Simulation::Simulation(const Scene& scene)
       drive_(scene),
       state_(initial_state(scene, derived_)),
       list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach, scene.skin_d * scene.diameter) {
-  const std::size_t n = state_.size();
-  for (auto* v : {&pvx_, &pvy_, &pvz_, &u_contact_, &u_vdw_, &overlap_}) v->assign(n, 0.0);
-  contacts_.assign(n, 0);
+  blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(0.0);
+  state_.permute(list_.spatial_order(state_));
   list_.build(state_);
   pvx_ = state_.vx, pvy_ = state_.vy, pvz_ = state_.vz;
   evaluate(Pass::initial, true);
@@ -33,9 +32,8 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
       state_(std::move(state)),
       list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach, scene.skin_d * scene.diameter),
       initial_energy_(initial_energy) {
-  const std::size_t n = state_.size();
-  for (auto* v : {&pvx_, &pvy_, &pvz_, &u_contact_, &u_vdw_, &overlap_}) v->assign(n, 0.0);
-  contacts_.assign(n, 0);
+  for (auto* v : {&pvx_, &pvy_, &pvz_}) v->assign(state_.size(), 0.0);
+  blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(time());
   list_.restore(list_reference, touching, list_builds);
 }
@@ -43,26 +41,38 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
 // One step of velocity Verlet, t -> t + dt:
 //   1. first half kick and drift: v(t+dt/2) = v(t) + dt/2 f(t)/m, x(t+dt) = x(t) + dt v(t+dt/2);
 //   2. walls at t + dt;
-//   3. neighbour list rebuilt if some particle moved more than half the skin;
+//   3. if some particle moved more than half the skin: storage re-ordered along space and the
+//      neighbour list rebuilt;
 //   4. forces at t + dt, then the second half kick v(t+dt) = v(t+dt/2) + dt/2 f(t+dt)/m,
 //      and the energy books (trapezoid rule).
 // The dashpots need v(t+dt), which the second kick only gives after the forces: they use the
 // predictor v~(t+dt) = v(t+dt/2) + dt/2 f(t)/m = v(t) + dt f(t)/m (the scheme LAMMPS and most
 // DEM codes use, with the half step made explicit), whose error is O(dt^2 df/dt) per step.
 void Simulation::step(bool with_energy) {
-  kick_drift();
+  const double moved_sq = kick_drift();
   ++state_.step;
   walls_ = drive_.at(time());
-  if (list_.needs_rebuild(state_)) list_.build(state_);
+  const double skin = scene_.skin_d * scene_.diameter;
+  if (moved_sq > 0.25 * skin * skin) {
+    const std::vector<std::uint32_t> order = list_.spatial_order(state_);
+    state_.permute(order);
+    for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
+    list_.build(state_, &order);
+  }
   evaluate(Pass::step, with_energy);
 }
 
-void Simulation::kick_drift() {
+// Returns the largest squared displacement since the last neighbour-list build.
+double Simulation::kick_drift() {
   const std::size_t n = state_.size();
   const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
   const double lx = derived_.box[0], ly = derived_.box[1];
+  const double* rx = list_.reference_x().data();
+  const double* ry = list_.reference_y().data();
+  const double* rz = list_.reference_z().data();
   State& s = state_;
-#pragma omp parallel for schedule(static)
+  double worst = 0;
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     s.vx[i] += half * s.fx[i];
     s.vy[i] += half * s.fy[i];
@@ -77,7 +87,11 @@ void Simulation::kick_drift() {
     else if (y < 0) y += ly;
     s.x[i] = x, s.y[i] = y;
     s.z[i] += dt * s.vz[i];
+    const double dx = PeriodicBox::wrap_delta(x - rx[i], lx), dy = PeriodicBox::wrap_delta(y - ry[i], ly);
+    const double dz = s.z[i] - rz[i];
+    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
   }
+  return worst;
 }
 
 void Simulation::evaluate(Pass pass, bool with_energy) {
@@ -94,111 +108,147 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
       with_energy ? evaluate_with<VdwOff, true>(VdwOff{}, pass) : evaluate_with<VdwOff, false>(VdwOff{}, pass);
       break;
   }
+  close_books(pass);
   energies_current_ = with_energy;
 }
 
-// The one pair loop. For each particle i, in parallel: the sum over its neighbours j of the
-// contact law (h < 0) or the van der Waals law (h >= 0), then its walls and gravity, then its
-// second half kick and books. Each i only writes its own entries, and sums in list order.
+// The force evaluation, in two passes, each in parallel over fixed blocks of slots:
+//   pairs:     the one pair loop. For each listed pair (i < j): the contact law (h < 0) or the
+//              van der Waals law (h >= 0); the force on i is stored in the pair's entry.
+//   particles: each particle sums the forces of its own entries and minus those of the entries
+//              that name it (in the list's fixed order), adds its walls and gravity, and takes
+//              its second half kick.
+// Each particle writes only its own slots and entries, and the losses, powers and counts are
+// summed per block in slot order: the bits do not depend on the thread count.
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
-  const std::size_t n = state_.size();
+  const std::size_t n = state_.size(), nblocks = blocks_.size();
   const double d = derived_.diameter, reach2 = derived_.reach * derived_.reach;
   const double lx = derived_.box[0], ly = derived_.box[1];
-  const double dt = scene_.dt, half = 0.5 * dt / derived_.mass, weight = derived_.mass * scene_.gravity;
+  const double half = 0.5 * scene_.dt / derived_.mass, weight = derived_.mass * scene_.gravity;
   const ContactLaw contact = derived_.contact;
   const WallLaw wall = derived_.wall;
   const WallState w = walls_;
-  const bool stepping = pass == Pass::step;
+  const bool kick = pass == Pass::step;
+  if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
+  std::uint8_t* was = list_.touching().data();  // per entry: in contact at the last evaluation
+  double* pf = pair_force_.data();
   State& s = state_;
 
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xi = s.x[i], yi = s.y[i], zi = s.z[i];
-    const double vxi = pvx_[i], vyi = pvy_[i], vzi = pvz_[i];
-    double fx = 0, fy = 0, fz = 0, u_c = 0, u_v = 0, power_loss = 0, worst = 0;
-    std::uint32_t touching_now = 0, new_contacts = 0;
-    const std::uint32_t* nb = list_.neighbours(i);
-    std::uint8_t* was = list_.touching(i);
-    const std::uint32_t count = list_.count(i);
-    for (std::uint32_t k = 0; k < count; ++k) {
-      const std::uint32_t j = nb[k];
-      const double dx = PeriodicBox::wrap_delta(s.x[j] - xi, lx);
-      const double dy = PeriodicBox::wrap_delta(s.y[j] - yi, ly);
-      const double dz = s.z[j] - zi;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= reach2) {
-        was[k] = 0;
-        continue;
-      }
-      const double r = std::sqrt(r2), inv = 1.0 / r;
-      const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
-      double f;
-      if (h < 0.0) {
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    BlockSums sums;
+    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
+      const double xi = s.x[i], yi = s.y[i], zi = s.z[i];
+      const double vxi = pvx_[i], vyi = pvy_[i], vzi = pvz_[i];
+      for (std::size_t k = list_.first(i); k < list_.first(i + 1); ++k) {  // k: the entry of (i, j)
+        const std::uint32_t j = list_.partner(k);
+        const double dx = PeriodicBox::wrap_delta(s.x[j] - xi, lx);
+        const double dy = PeriodicBox::wrap_delta(s.y[j] - yi, ly);
+        const double dz = s.z[j] - zi;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= reach2) {  // listed (within reach + skin) but beyond the interaction range
+          was[k] = 0;
+          pf[3 * k] = pf[3 * k + 1] = pf[3 * k + 2] = 0.0;
+          continue;
+        }
+        const double r = std::sqrt(r2), inv = 1.0 / r;
+        const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
+        const bool touch = h < 0.0;
         const double vn = (pvx_[j] - vxi) * nx + (pvy_[j] - vyi) * ny + (pvz_[j] - vzi) * nz;
         const ForceEnergy c = contact.eval(-h, vn);
-        f = c.force;
-        power_loss += 0.5 * contact.dissipation_rate(vn);  // half of the pair's loss to each side
-        if (!was[k] && j > i) ++new_contacts;
-        was[k] = 1;
-        if constexpr (kEnergy) {
-          u_c += 0.5 * c.energy;
-          u_v += 0.5 * vdw.eval(h).energy;
-          if (j > i) ++touching_now;
-          worst = std::max(worst, -h);
-        }
-      } else {
         const ForceEnergy v = vdw.eval(h);
-        f = v.force;
-        was[k] = 0;
-        if constexpr (kEnergy) u_v += 0.5 * v.energy;
+        // Selects, not branches: contact or not is random from one entry to the next.
+        const double f = touch ? c.force : v.force;
+        sums.pair_loss += touch ? contact.dissipation_rate(vn) : 0.0;
+        sums.new_contacts += std::uint64_t(touch & !was[k]);
+        was[k] = touch;
+        if constexpr (kEnergy) {
+          sums.contact_energy += touch ? c.energy : 0.0;
+          sums.vdw_energy += v.energy;
+          sums.contacts += std::uint64_t(touch);
+          sums.max_overlap = std::max(sums.max_overlap, -h);
+        }
+        pf[3 * k] = f * nx;
+        pf[3 * k + 1] = f * ny;
+        pf[3 * k + 2] = f * nz;
       }
-      fx += f * nx;
-      fy += f * ny;
-      fz += f * nz;
     }
+    blocks_[b] = sums;
+  }
 
-    // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-    double f_wall = 0;
-    std::uint8_t wall_now = 0;
-    if (zi < w.z_bottom + wall.radius) {
-      const ForceEnergy b = wall.eval(zi, w.z_bottom, +1.0, vzi - w.velocity);
-      f_wall += b.force;
-      if constexpr (kEnergy) u_c += b.energy;
-      power_loss += wall.gamma * (vzi - w.velocity) * (vzi - w.velocity);
-      wall_now |= 1;
-    }
-    if (zi > w.z_top - wall.radius) {
-      const ForceEnergy t = wall.eval(zi, w.z_top, -1.0, vzi - w.velocity);
-      f_wall += t.force;
-      if constexpr (kEnergy) u_c += t.energy;
-      power_loss += wall.gamma * (vzi - w.velocity) * (vzi - w.velocity);
-      wall_now |= 2;
-    }
-    fz += f_wall - weight;
-    s.fx[i] = fx, s.fy[i] = fy, s.fz[i] = fz;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    BlockSums& sums = blocks_[b];
+    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
+      double fx = 0, fy = 0, fz = 0;
+      for (std::size_t k = list_.first(i); k < list_.first(i + 1); ++k)
+        fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
+      for (const std::uint32_t* e = list_.reverse_begin(i); e != list_.reverse_end(i); ++e)
+        fx -= pf[3 * *e], fy -= pf[3 * *e + 1], fz -= pf[3 * *e + 2];
 
-    const double wall_power = f_wall * w.velocity;
-    if (stepping) {
-      s.vx[i] += half * fx;
-      s.vy[i] += half * fy;
-      s.vz[i] += half * fz;
-      s.wall_work[i] += 0.5 * dt * (s.wall_power_prev[i] + wall_power);
-      s.dissipated[i] += 0.5 * dt * (s.dissipation_prev[i] + power_loss);
-      s.collisions[i] += new_contacts;
-      s.wall_collisions[i] += std::uint64_t((wall_now & ~s.wall_touching[i] & 1) != 0) +
-                              std::uint64_t((wall_now & ~s.wall_touching[i] & 2) != 0);
-    }
-    s.wall_power_prev[i] = wall_power;
-    s.dissipation_prev[i] = power_loss;
-    s.wall_touching[i] = wall_now;
-    if constexpr (kEnergy) {
-      u_contact_[i] = u_c;
-      u_vdw_[i] = u_v;
-      contacts_[i] = touching_now;
-      overlap_[i] = worst;
+      // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
+      const double zi = s.z[i], vzi = pvz_[i];
+      double f_wall = 0;
+      std::uint8_t wall_now = 0;
+      if (zi < w.z_bottom + wall.radius || zi > w.z_top - wall.radius) {
+        const double slip = vzi - w.velocity;
+        if (zi < w.z_bottom + wall.radius) {
+          const ForceEnergy bottom = wall.eval(zi, w.z_bottom, +1.0, slip);
+          f_wall += bottom.force;
+          if constexpr (kEnergy) sums.contact_energy += bottom.energy;
+          sums.wall_loss += wall.gamma * slip * slip;
+          wall_now |= 1;
+        }
+        if (zi > w.z_top - wall.radius) {
+          const ForceEnergy top = wall.eval(zi, w.z_top, -1.0, slip);
+          f_wall += top.force;
+          if constexpr (kEnergy) sums.contact_energy += top.energy;
+          sums.wall_loss += wall.gamma * slip * slip;
+          wall_now |= 2;
+        }
+        sums.wall_power += f_wall * w.velocity;
+      }
+      sums.new_wall_contacts += std::uint64_t((wall_now & ~s.wall_touching[i] & 1) != 0) +
+                                std::uint64_t((wall_now & ~s.wall_touching[i] & 2) != 0);
+      s.wall_touching[i] = wall_now;
+      fz += f_wall - weight;
+      s.fx[i] = fx, s.fy[i] = fy, s.fz[i] = fz;
+      if (kick) {
+        s.vx[i] += half * fx;
+        s.vy[i] += half * fy;
+        s.vz[i] += half * fz;
+      }
     }
   }
+}
+
+// Totals of the blocks in block order, then the books: W += dt/2 (P(t) + P(t+dt)), the same
+// for the dashpot losses; new contacts are counted only when stepping.
+void Simulation::close_books(Pass pass) {
+  BlockSums total;
+  for (const BlockSums& b : blocks_) {
+    total.pair_loss += b.pair_loss;
+    total.wall_loss += b.wall_loss;
+    total.wall_power += b.wall_power;
+    total.new_contacts += b.new_contacts;
+    total.new_wall_contacts += b.new_wall_contacts;
+    total.contact_energy += b.contact_energy;
+    total.vdw_energy += b.vdw_energy;
+    total.contacts += b.contacts;
+    total.max_overlap = std::max(total.max_overlap, b.max_overlap);
+  }
+  Books& books = state_.books;
+  const double loss = total.pair_loss + total.wall_loss;
+  if (pass == Pass::step) {
+    books.wall_work += 0.5 * scene_.dt * (books.wall_power_prev + total.wall_power);
+    books.dissipated += 0.5 * scene_.dt * (books.dissipation_prev + loss);
+    books.collisions += total.new_contacts;
+    books.wall_collisions += total.new_wall_contacts;
+  }
+  books.wall_power_prev = total.wall_power;
+  books.dissipation_prev = loss;
+  last_ = total;
 }
 
 double Simulation::mechanical_energy() const {
@@ -212,26 +262,25 @@ Thermo Simulation::thermo() const {
   Thermo t{};
   t.step = s.step;
   t.time = time();
-  double v2 = 0, zsum = 0, worst = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {  // in particle order: independent of threads
+  double v2 = 0, zsum = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {  // in slot order, on one thread
     v2 += s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i] + s.vz[i] * s.vz[i];
     zsum += s.z[i];
-    t.contact_energy += u_contact_[i];
-    t.vdw_energy += u_vdw_[i];
-    t.wall_work += s.wall_work[i];
-    t.dissipated_energy += s.dissipated[i];
-    t.contacts += contacts_[i];
-    t.collisions += s.collisions[i];
-    t.wall_collisions += s.wall_collisions[i];
-    worst = std::max(worst, overlap_[i]);
   }
+  t.contact_energy = last_.contact_energy;
+  t.vdw_energy = last_.vdw_energy;
+  t.contacts = last_.contacts;
+  t.wall_work = s.books.wall_work;
+  t.dissipated_energy = s.books.dissipated;
+  t.collisions = s.books.collisions;
+  t.wall_collisions = s.books.wall_collisions;
   t.kinetic_energy = 0.5 * derived_.mass * v2;
   t.gravity_energy = derived_.mass * scene_.gravity * zsum;
   double e = t.kinetic_energy + t.contact_energy + t.vdw_energy + t.gravity_energy;
   t.balance_residual = (e - initial_energy_) - (t.wall_work - t.dissipated_energy);
   t.wall_z = walls_.z_bottom;
   t.amplitude_d = walls_.amplitude_d;
-  t.max_overlap_d = worst / derived_.diameter;
+  t.max_overlap_d = last_.max_overlap / derived_.diameter;
   return t;
 }
 
@@ -244,13 +293,13 @@ void Simulation::check_state() const {
     for (int k = 0; k < 6; ++k)
       if (!std::isfinite(q[k])) {
         std::ostringstream os;
-        os << "step " << s.step << ": particle " << i << " has " << names[k] << " = " << q[k]
+        os << "step " << s.step << ": particle " << s.id[i] << " has " << names[k] << " = " << q[k]
            << " (not finite); the time step run.dt = " << scene_.dt << " s may be too large";
         throw SimulationError(os.str());
       }
     if (s.z[i] < walls_.z_bottom - r || s.z[i] > walls_.z_top + r) {
       std::ostringstream os;
-      os << "step " << s.step << ": particle " << i << " left the box through a wall: z = " << s.z[i]
+      os << "step " << s.step << ": particle " << s.id[i] << " left the box through a wall: z = " << s.z[i]
          << " m, walls at " << walls_.z_bottom << " and " << walls_.z_top << " m";
       throw SimulationError(os.str());
     }
@@ -260,7 +309,9 @@ void Simulation::check_state() const {
 std::string Simulation::state_hash() const {
   Fnv1a h;
   h.add_value(state_.step);
-  for (const auto* v : {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz}) h.add(*v);
+  const std::vector<std::uint32_t> slot = state_.slots();
+  for (const auto* v : {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz})
+    for (std::uint32_t k : slot) h.add_value((*v)[k]);  // in particle-id order
   return h.hex();
 }
 

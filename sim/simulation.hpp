@@ -33,6 +33,14 @@ class Simulation {
   Simulation(const Scene& scene, State state, const State& list_reference,
              const std::vector<std::uint8_t>& touching, long list_builds, double initial_energy);
 
+  // Partial sums of one block of slots in one force evaluation.
+  struct BlockSums {
+    double pair_loss = 0, wall_loss = 0, wall_power = 0;  // W
+    std::uint64_t new_contacts = 0, new_wall_contacts = 0;
+    double contact_energy = 0, vdw_energy = 0, max_overlap = 0;  // with_energy only
+    std::uint64_t contacts = 0;
+  };
+
   // One velocity-Verlet step; `with_energy` also evaluates the potential energies (thermo).
   void step(bool with_energy);
   // The totals at the current step; requires the last evaluation to have had with_energy.
@@ -40,6 +48,7 @@ class Simulation {
   // Raises SimulationError naming the step, particle and quantity when the state is invalid.
   void check_state() const;
 
+  // Storage order changes at neighbour rebuilds: use state().slots()[id] to find a particle.
   const State& state() const { return state_; }
   const Scene& scene() const { return scene_; }
   const Derived& derived() const { return derived_; }
@@ -51,10 +60,11 @@ class Simulation {
 
  private:
   enum class Pass { initial, step };
-  void kick_drift();
+  double kick_drift();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
   void evaluate_with(const Vdw& vdw, Pass pass);
+  void close_books(Pass pass);
   double mechanical_energy() const;
 
   Scene scene_;
@@ -65,10 +75,12 @@ class Simulation {
   WallState walls_{};
   double initial_energy_ = 0;
   bool energies_current_ = false;
-  // Scratch: predicted velocities for the dashpots, per-particle energies for thermo.
+  // Scratch: predicted velocities for the dashpots; the force on the lower slot of each
+  // listed pair (x, y, z per entry); the block sums of the last evaluation, and their totals.
   std::vector<double> pvx_, pvy_, pvz_;
-  std::vector<double> u_contact_, u_vdw_, overlap_;
-  std::vector<std::uint32_t> contacts_;
+  std::vector<double> pair_force_;
+  std::vector<BlockSums> blocks_;
+  BlockSums last_{};
 };
 
 }  // namespace vdwgran

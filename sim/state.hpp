@@ -1,34 +1,64 @@
 // The state of the system: structure-of-arrays, SI units (m, m/s, N, J).
 // x and y are kept wrapped into [0, Lx) and [0, Ly); z lies between the walls.
+// Storage is re-ordered along space at neighbour-list rebuilds (for memory locality); `id`
+// is each particle's permanent number, the order of the initial state and of every output.
 #pragma once
 #include <cstdint>
 #include <vector>
 
 namespace vdwgran {
 
+// Below this many particles the loops run on one thread: a parallel region costs a few
+// microseconds, more than the work. Threads never change the results, only the speed.
+inline constexpr std::size_t kParallelMin = 1024;
+
+// Sums over particles are taken block by block (blocks of this many storage slots, each
+// summed in slot order) and then over blocks in order: the same bits for any thread count.
+inline constexpr std::size_t kSumBlock = 256;
+
+// The energy books (PHYSICS.md "Energy bookkeeping"), accumulated every step by the
+// trapezoid rule from the total powers of consecutive force evaluations.
+struct Books {
+  double wall_work = 0;          // J, work of the wall forces on the particles
+  double dissipated = 0;         // J, taken by the pair and wall dashpots
+  double wall_power_prev = 0;    // W, at the previous force evaluation
+  double dissipation_prev = 0;   // W, at the previous force evaluation
+  std::uint64_t collisions = 0;       // new pair contacts
+  std::uint64_t wall_collisions = 0;  // new wall contacts
+};
+
 struct State {
   long step = 0;
+  std::vector<std::uint32_t> id;   // permanent particle number of each storage slot
   std::vector<double> x, y, z;     // positions, m
   std::vector<double> vx, vy, vz;  // velocities at the full step, m/s
   std::vector<double> fx, fy, fz;  // forces of the last evaluation, N
-
-  // Per-particle energy books, accumulated by the trapezoid rule every step, summed in
-  // particle order when written (so the totals do not depend on the thread count).
-  std::vector<double> wall_work;         // J, work of the wall forces on this particle
-  std::vector<double> dissipated;        // J, its share of the dashpot losses
-  std::vector<double> wall_power_prev;   // W, at the previous force evaluation
-  std::vector<double> dissipation_prev;  // W, at the previous force evaluation
-  std::vector<std::uint64_t> collisions;       // new pair contacts with a partner j > i
-  std::vector<std::uint64_t> wall_collisions;  // new wall contacts
-  std::vector<std::uint8_t> wall_touching;     // bit 0 bottom, bit 1 top, at the last evaluation
+  std::vector<std::uint8_t> wall_touching;  // bit 0 bottom, bit 1 top, at the last evaluation
+  Books books;
 
   std::size_t size() const { return x.size(); }
+  // Storage slot of each particle id (the inverse of `id`).
+  std::vector<std::uint32_t> slots() const {
+    std::vector<std::uint32_t> slot(id.size());
+    for (std::size_t i = 0; i < id.size(); ++i) slot[id[i]] = std::uint32_t(i);
+    return slot;
+  }
+  // Re-orders every per-particle array: new slot i takes old slot order[i].
+  void permute(const std::vector<std::uint32_t>& order) {
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) permute_array(*v, order);
+    permute_array(id, order);
+    permute_array(wall_touching, order);
+  }
+  template <class T>
+  static void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+    std::vector<T> out(v.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
+    v.swap(out);
+  }
   void resize(std::size_t n) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &wall_work, &dissipated,
-                    &wall_power_prev, &dissipation_prev})
-      v->assign(n, 0.0);
-    collisions.assign(n, 0);
-    wall_collisions.assign(n, 0);
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) v->assign(n, 0.0);
+    id.resize(n);
+    for (std::size_t i = 0; i < n; ++i) id[i] = std::uint32_t(i);
     wall_touching.assign(n, 0);
   }
 };

@@ -32,12 +32,12 @@ double measured_pair_restitution(double v, double restitution, double dt) {
   Simulation sim(test::scene(pair_scene(v, restitution, "off", dt)));
   bool touched = false;
   test::run_until(sim, 2000000, [&](const Simulation& s) {
-    double gap = s.state().x[1] - s.state().x[0] - d;
+    double gap = test::particle(s, 1).x - test::particle(s, 0).x - d;
     if (gap < 0) touched = true;
     return touched && gap > 0.3 * d;
   });
   EXPECT_TRUE(touched);
-  return (sim.state().vx[1] - sim.state().vx[0]) / (2 * v);
+  return (test::particle(sim, 1).vx - test::particle(sim, 0).vx) / (2 * v);
 }
 
 TEST(Collisions, PairRestitutionAtPaperTimeStep) {
@@ -70,12 +70,12 @@ double measured_wall_restitution(double v, double restitution, double dt) {
   Simulation sim(s);
   bool touched = false;
   test::run_until(sim, 2000000, [&](const Simulation& m) {
-    double z = m.state().z[0];
+    double z = test::particle(m, 0).z;
     if (z < 0.5 * d) touched = true;
     return touched && z > 0.7 * d;
   });
   EXPECT_TRUE(touched);
-  return sim.state().vz[0] / v;
+  return test::particle(sim, 0).vz / v;
 }
 
 TEST(Collisions, WallRestitutionAtPaperTimeStep) {
@@ -95,9 +95,9 @@ TEST(Collisions, VdwAttractsParticlesAtRest) {
                           "positions_d = [[4.0, 2.5, 2.5], [5.1, 2.5, 2.5]]\n");
     Simulation sim(s);
     for (int k = 0; k < 100; ++k) sim.step(false);
-    EXPECT_GT(sim.state().vx[0], 0) << law;
-    EXPECT_LT(sim.state().vx[1], 0) << law;
-    EXPECT_LT(sim.state().x[1] - sim.state().x[0], 1.1 * d) << law;
+    EXPECT_GT(test::particle(sim, 0).vx, 0) << law;
+    EXPECT_LT(test::particle(sim, 1).vx, 0) << law;
+    EXPECT_LT(test::particle(sim, 1).x - test::particle(sim, 0).x, 1.1 * d) << law;
   }
 }
 
@@ -109,7 +109,7 @@ TEST(Collisions, SlowPairIsCapturedFastPairEscapes) {
     double v = 0.5 * factor * dv.capture_speed;
     Simulation sim(test::scene(pair_scene(v, 0.9, "shifted", 1e-6)));
     for (int k = 0; k < 200000; ++k) sim.step(false);
-    double gap = sim.state().x[1] - sim.state().x[0] - d;
+    double gap = test::particle(sim, 1).x - test::particle(sim, 0).x - d;
     if (factor < 1) EXPECT_LT(gap, 0.25 * d) << "relative speed " << 2 * v;
     else EXPECT_GT(gap, 0.25 * d) << "relative speed " << 2 * v;
   }

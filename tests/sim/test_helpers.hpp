@@ -13,6 +13,16 @@ inline Scene scene(const std::string& toml, const std::vector<std::string>& over
   return parse_scene_text(toml, "<test>", overrides);
 }
 
+// One particle by its permanent id (storage is re-ordered at neighbour rebuilds).
+struct Particle {
+  double x, y, z, vx, vy, vz;
+};
+inline Particle particle(const Simulation& sim, std::uint32_t id) {
+  const State& s = sim.state();
+  std::size_t i = s.slots()[id];
+  return {s.x[i], s.y[i], s.z[i], s.vx[i], s.vy[i], s.vz[i]};
+}
+
 // Runs until `done(sim)` or `max_steps`; returns the steps taken.
 template <class Done>
 long run_until(Simulation& sim, long max_steps, Done done) {

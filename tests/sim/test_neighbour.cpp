@@ -10,10 +10,10 @@
 namespace vdwgran {
 namespace {
 
+// The partners j > i of slot i within rc (the half list's convention).
 std::set<std::uint32_t> brute_force(const State& s, std::size_t i, const PeriodicBox& box, double rc) {
   std::set<std::uint32_t> out;
-  for (std::size_t j = 0; j < s.size(); ++j) {
-    if (j == i) continue;
+  for (std::size_t j = i + 1; j < s.size(); ++j) {
     // All 9 periodic images in x and y, not the minimum-image shortcut.
     for (int a = -1; a <= 1; ++a)
       for (int b = -1; b <= 1; ++b) {
@@ -40,15 +40,26 @@ TEST(Neighbour, EqualsBruteForceAfterManyStepsAndRebuilds) {
     NeighbourList fresh(box, reach, sc.skin_d * sc.diameter);
     fresh.build(s);
     for (std::size_t i = 0; i < s.size(); ++i) {
-      std::set<std::uint32_t> listed(fresh.neighbours(i), fresh.neighbours(i) + fresh.count(i));
+      std::set<std::uint32_t> listed;
+      for (std::size_t e = fresh.first(i); e < fresh.first(i + 1); ++e) listed.insert(fresh.partner(e));
       ASSERT_EQ(listed.size(), fresh.count(i)) << "duplicate entries for particle " << i;
       ASSERT_EQ(listed, brute_force(s, i, box, fresh.cutoff())) << "particle " << i << " at step " << k;
     }
     // (2) The running list, built steps ago, still holds every pair within reach.
     const NeighbourList& running = sim.neighbours();
     for (std::size_t i = 0; i < s.size(); ++i) {
-      std::set<std::uint32_t> listed(running.neighbours(i), running.neighbours(i) + running.count(i));
+      std::set<std::uint32_t> listed;
+      for (std::size_t e = running.first(i); e < running.first(i + 1); ++e) listed.insert(running.partner(e));
       for (std::uint32_t j : brute_force(s, i, box, reach)) ASSERT_TRUE(listed.count(j)) << i << "-" << j;
+    }
+    // (3) The reverse index names, for each j, exactly the entries (i, k) with partner j.
+    std::vector<std::set<std::uint32_t>> named(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i)
+      for (std::size_t e = running.first(i); e < running.first(i + 1); ++e)
+        named[running.partner(e)].insert(std::uint32_t(e));
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      std::set<std::uint32_t> rev(running.reverse_begin(j), running.reverse_end(j));
+      ASSERT_EQ(rev, named[j]) << "reverse index of " << j;
     }
     ++checks;
   }

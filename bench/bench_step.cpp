@@ -1,0 +1,50 @@
+// Whole-step cost of the benchmark scenes (issue 5): ns per particle-step, 1 and 2 threads.
+//   build/bench/bench_step --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Scenes: the paper box (160 x 20 x 18.5 d) at dt = 1e-6 s with the dilute initial gas at
+// phi = 0.10 (N = 11,306) and 0.20 (N = 22,613), and a dense state: an FCC block holding 80%
+// of the particles at phi = 0.20 plus gas (built with init.mode = "explicit").
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "bench/scenes.hpp"
+#include "sim/simulation.hpp"
+
+namespace {
+
+using vdwgran::Simulation;
+
+void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
+  omp_set_num_threads(int(st.range(0)));
+  Simulation sim(scene);
+  for (int k = 0; k < 200; ++k) sim.step(false);  // warm the caches and the list
+  const long steps_per_iteration = 200;
+  long builds0 = sim.neighbours().builds(), steps = 0;
+  for (auto _ : st) {
+    for (long k = 0; k < steps_per_iteration; ++k) sim.step(false);
+    steps += steps_per_iteration;
+  }
+  const double particle_steps = double(steps) * double(sim.derived().n_particles);
+  st.counters["ns_per_particle_step"] =
+      benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["rebuilds_per_1000_steps"] = 1000.0 * double(sim.neighbours().builds() - builds0) / double(steps);
+  st.counters["N"] = double(sim.derived().n_particles);
+  double listed = 0;
+  for (std::size_t i = 0; i < sim.state().size(); ++i) listed += sim.neighbours().count(i);
+  st.counters["neighbours_per_particle"] = listed / double(sim.state().size());
+}
+
+void BM_DiluteGas010(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.10)); }
+void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.20)); }
+void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
+
+BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
