@@ -41,6 +41,11 @@ class NeighbourList {
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
   std::uint32_t partner(std::size_t e) const { return list_[e]; }
   std::size_t entries() const { return list_.size(); }
+  // The raw rows, for the hot loops (pointers held in locals cannot be aliased by stores).
+  const std::uint32_t* offsets() const { return offset_.data(); }
+  const std::uint32_t* partners() const { return list_.data(); }
+  const std::uint32_t* reverse_offsets() const { return reverse_offset_.data(); }
+  const std::uint32_t* reverse_entries() const { return reverse_.data(); }
   // The entries whose partner is j, for j's share of the pair forces.
   const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
   const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }

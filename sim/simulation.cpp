@@ -131,21 +131,32 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const WallState w = walls_;
   const bool kick = pass == Pass::step;
   if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
-  std::uint8_t* was = list_.touching().data();  // per entry: in contact at the last evaluation
-  double* pf = pair_force_.data();
-  State& s = state_;
+  // Raw pointers in locals: the compiler may then keep them in registers across the stores
+  // (a store through std::uint8_t* could otherwise alias anything).
+  std::uint8_t* const was = list_.touching().data();  // per entry: in contact at the last evaluation
+  double* const pf = pair_force_.data();
+  const std::uint32_t* const first = list_.offsets();
+  const std::uint32_t* const partner = list_.partners();
+  const std::uint32_t* const rev_first = list_.reverse_offsets();
+  const std::uint32_t* const rev_entry = list_.reverse_entries();
+  const double *const x = state_.x.data(), *const y = state_.y.data(), *const z = state_.z.data();
+  const double *const pvx = pvx_.data(), *const pvy = pvy_.data(), *const pvz = pvz_.data();
+  double *const vx = state_.vx.data(), *const vy = state_.vy.data(), *const vz = state_.vz.data();
+  double *const fxs = state_.fx.data(), *const fys = state_.fy.data(), *const fzs = state_.fz.data();
+  std::uint8_t* const wall_touching = state_.wall_touching.data();
+  BlockSums* const blocks = blocks_.data();
 
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nblocks; ++b) {
     BlockSums sums;
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      const double xi = s.x[i], yi = s.y[i], zi = s.z[i];
-      const double vxi = pvx_[i], vyi = pvy_[i], vzi = pvz_[i];
-      for (std::size_t k = list_.first(i); k < list_.first(i + 1); ++k) {  // k: the entry of (i, j)
-        const std::uint32_t j = list_.partner(k);
-        const double dx = PeriodicBox::wrap_delta(s.x[j] - xi, lx);
-        const double dy = PeriodicBox::wrap_delta(s.y[j] - yi, ly);
-        const double dz = s.z[j] - zi;
+      const double xi = x[i], yi = y[i], zi = z[i];
+      const double vxi = pvx[i], vyi = pvy[i], vzi = pvz[i];
+      for (std::size_t k = first[i]; k < first[i + 1]; ++k) {  // k: the entry of pair (i, j)
+        const std::uint32_t j = partner[k];
+        const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
+        const double dy = PeriodicBox::wrap_delta(y[j] - yi, ly);
+        const double dz = z[j] - zi;
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 >= reach2) {  // listed (within reach + skin) but beyond the interaction range
           was[k] = 0;
@@ -155,7 +166,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         const double r = std::sqrt(r2), inv = 1.0 / r;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
         const bool touch = h < 0.0;
-        const double vn = (pvx_[j] - vxi) * nx + (pvy_[j] - vyi) * ny + (pvz_[j] - vzi) * nz;
+        const double vn = (pvx[j] - vxi) * nx + (pvy[j] - vyi) * ny + (pvz[j] - vzi) * nz;
         const ForceEnergy c = contact.eval(-h, vn);
         const ForceEnergy v = vdw.eval(h);
         // Selects, not branches: contact or not is random from one entry to the next.
@@ -174,21 +185,22 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         pf[3 * k + 2] = f * nz;
       }
     }
-    blocks_[b] = sums;
+    blocks[b] = sums;
   }
 
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nblocks; ++b) {
-    BlockSums& sums = blocks_[b];
+    BlockSums sums = blocks[b];
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
       double fx = 0, fy = 0, fz = 0;
-      for (std::size_t k = list_.first(i); k < list_.first(i + 1); ++k)
-        fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
-      for (const std::uint32_t* e = list_.reverse_begin(i); e != list_.reverse_end(i); ++e)
-        fx -= pf[3 * *e], fy -= pf[3 * *e + 1], fz -= pf[3 * *e + 2];
+      for (std::size_t k = first[i]; k < first[i + 1]; ++k) fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
+      for (std::size_t r = rev_first[i]; r < rev_first[i + 1]; ++r) {
+        const std::size_t k = rev_entry[r];
+        fx -= pf[3 * k], fy -= pf[3 * k + 1], fz -= pf[3 * k + 2];
+      }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-      const double zi = s.z[i], vzi = pvz_[i];
+      const double zi = z[i], vzi = pvz[i];
       double f_wall = 0;
       std::uint8_t wall_now = 0;
       if (zi < w.z_bottom + wall.radius || zi > w.z_top - wall.radius) {
@@ -209,17 +221,18 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         }
         sums.wall_power += f_wall * w.velocity;
       }
-      sums.new_wall_contacts += std::uint64_t((wall_now & ~s.wall_touching[i] & 1) != 0) +
-                                std::uint64_t((wall_now & ~s.wall_touching[i] & 2) != 0);
-      s.wall_touching[i] = wall_now;
+      sums.new_wall_contacts += std::uint64_t((wall_now & ~wall_touching[i] & 1) != 0) +
+                                std::uint64_t((wall_now & ~wall_touching[i] & 2) != 0);
+      wall_touching[i] = wall_now;
       fz += f_wall - weight;
-      s.fx[i] = fx, s.fy[i] = fy, s.fz[i] = fz;
+      fxs[i] = fx, fys[i] = fy, fzs[i] = fz;
       if (kick) {
-        s.vx[i] += half * fx;
-        s.vy[i] += half * fy;
-        s.vz[i] += half * fz;
+        vx[i] += half * fx;
+        vy[i] += half * fy;
+        vz[i] += half * fz;
       }
     }
+    blocks[b] = sums;
   }
 }
 
