@@ -16,8 +16,8 @@ x, y, z, q6 = (np.asarray(part[k]) for k in ("x_d", "y_d", "z_d", "q6"))
 nb = np.asarray(part["Z"])
 lx, ly, lz = p.summary["box_d"]
 marks = sweep["plot"]["marks"]
-fig, (ax, axh) = plt.subplots(1, 2, figsize=(7.2, 2.2 + 5.0 * lz / lx),
-                              gridspec_kw={"width_ratios": [4, 1.2]})
+fig, (ax, axh) = plt.subplots(1, 2, figsize=(7.2, 1.4 + 4.6 * lz / lx), layout="constrained",
+                              gridspec_kw={"width_ratios": [4, 1]})
 order = np.argsort(-y)
 norm = Normalize(0.3, 0.7)
 cmap = plt.get_cmap("viridis")
@@ -35,7 +35,7 @@ ax.set(xlim=(0, lx), ylim=(-0.8, lz + 0.8), aspect="equal", xlabel="x / d", ylab
 ax.set_title(f"A = {p['drive.amplitude_d']:.2f}d, t = {part['time_s']:.3g} s: {p.phase}; "
              f"blue: gas (Z <= 1)", loc="left")
 sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-cb = fig.colorbar(sm, ax=ax, pad=0.01, fraction=0.04, label="$q_6$")
+cb = fig.colorbar(sm, ax=ax, pad=0.01, fraction=0.03, label="$q_6$ (Z >= 2)")
 for name, v in marks.items():
     cb.ax.axhline(v, color="r", lw=1)
 dense = nb >= 2
@@ -45,6 +45,6 @@ for name, v in marks.items():
     axh.text(axh.get_xlim()[1], v, name.split()[0], color="r", fontsize=7, va="bottom",
              ha="right")
 axh.set(ylim=(0, 1), xlabel="particles (Z >= 2)", ylabel="$q_6$")
-fig.tight_layout(rect=(0, 0.03, 1, 1))
+fig.get_layout_engine().set(rect=(0, 0.04, 1, 0.96))
 figlib.footer(fig, spec, points)
 figlib.save(fig, spec)
