@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
@@ -137,6 +138,7 @@ const Observable kObservables[] = {
 struct TrajectoryWriter::Impl {
   std::string path, part;
   std::size_t n = 0;
+  double box[3] = {0, 0, 0};
   hid_t file = -1;
   Series position, velocity;
   std::map<std::string, Series> observables;
@@ -148,6 +150,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
   m.path = path;
   m.part = path + ".part";
   m.n = h.n_particles;
+  for (int k = 0; k < 3; ++k) m.box[k] = h.box[k];
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   std::remove(m.part.c_str());
   m.file = H5Fcreate(m.part.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -221,7 +224,10 @@ void TrajectoryWriter::append_frame(const State& s, double time) {
   // Rows in particle-id order, whatever the storage order.
   for (std::size_t i = 0; i < m.n; ++i) {
     double* row = &m.buffer[3 * std::size_t(s.id[i])];
-    row[0] = s.x[i], row[1] = s.y[i], row[2] = s.z[i];
+    // Between neighbour rebuilds x, y may stray half a skin outside the box: wrap the copy.
+    row[0] = s.x[i] - m.box[0] * std::floor(s.x[i] / m.box[0]);
+    row[1] = s.y[i] - m.box[1] * std::floor(s.y[i] / m.box[1]);
+    row[2] = s.z[i];
   }
   m.position.append(s.step, time, m.buffer.data());
   for (std::size_t i = 0; i < m.n; ++i) {
