@@ -63,7 +63,7 @@ struct Scene {
   long thermo_every = 10000;
   long snapshot_every = 1000000;
   long checkpoint_every = 10000000;
-  double skin_d = 0.3;  // Verlet skin; changes summation order, not the physics
+  double skin_d = 0.1;  // Verlet skin (chosen from measured rebuild rates); changes summation order, not the physics
 
   // The resolved scene as TOML, every default written out (the run directory's scene.toml).
   std::string to_toml() const;

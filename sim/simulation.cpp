@@ -17,6 +17,7 @@ Simulation::Simulation(const Scene& scene)
       list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach, scene.skin_d * scene.diameter) {
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(0.0);
+  wrap_positions();
   state_.permute(list_.spatial_order(state_));
   list_.build(state_);
   pvx_ = state_.vx, pvy_ = state_.vy, pvz_ = state_.vz;
@@ -54,6 +55,7 @@ void Simulation::step(bool with_energy) {
   walls_ = drive_.at(time());
   const double skin = scene_.skin_d * scene_.diameter;
   if (moved_sq > 0.25 * skin * skin) {
+    wrap_positions();
     const std::vector<std::uint32_t> order = list_.spatial_order(state_);
     state_.permute(order);
     for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
@@ -62,34 +64,49 @@ void Simulation::step(bool with_energy) {
   evaluate(Pass::step, with_energy);
 }
 
-// Returns the largest squared displacement since the last neighbour-list build.
+// Positions are wrapped into the periodic box only when the neighbour list is rebuilt: in
+// between, a particle strays at most half the skin outside [0, L), which the minimum-image
+// differences of the pair loop absorb, and the displacement since the last build is then a
+// plain difference.
+void Simulation::wrap_positions() {
+  const double lx = derived_.box[0], ly = derived_.box[1];
+  for (std::size_t i = 0; i < state_.size(); ++i) {
+    double& x = state_.x[i];
+    double& y = state_.y[i];
+    if (x < 0.0) x += lx;
+    else if (x >= lx) x -= lx;
+    if (y < 0.0) y += ly;
+    else if (y >= ly) y -= ly;
+  }
+}
+
+// First half kick and drift; returns the largest squared displacement since the last
+// neighbour-list build.
 double Simulation::kick_drift() {
   const std::size_t n = state_.size();
   const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
-  const double lx = derived_.box[0], ly = derived_.box[1];
-  const double* rx = list_.reference_x().data();
-  const double* ry = list_.reference_y().data();
-  const double* rz = list_.reference_z().data();
-  State& s = state_;
+  const double *__restrict rx = list_.reference_x().data(), *__restrict ry = list_.reference_y().data(),
+                           *__restrict rz = list_.reference_z().data();
+  double *__restrict x = state_.x.data(), *__restrict y = state_.y.data(), *__restrict z = state_.z.data();
+  double *__restrict vx = state_.vx.data(), *__restrict vy = state_.vy.data(), *__restrict vz = state_.vz.data();
+  const double *__restrict fx = state_.fx.data(), *__restrict fy = state_.fy.data(),
+                           *__restrict fz = state_.fz.data();
+  double *__restrict pvx = pvx_.data(), *__restrict pvy = pvy_.data(), *__restrict pvz = pvz_.data();
   double worst = 0;
 #pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    s.vx[i] += half * s.fx[i];
-    s.vy[i] += half * s.fy[i];
-    s.vz[i] += half * s.fz[i];
-    pvx_[i] = s.vx[i] + half * s.fx[i];
-    pvy_[i] = s.vy[i] + half * s.fy[i];
-    pvz_[i] = s.vz[i] + half * s.fz[i];
-    double x = s.x[i] + dt * s.vx[i], y = s.y[i] + dt * s.vy[i];
-    if (x >= lx) x -= lx;
-    else if (x < 0) x += lx;
-    if (y >= ly) y -= ly;
-    else if (y < 0) y += ly;
-    s.x[i] = x, s.y[i] = y;
-    s.z[i] += dt * s.vz[i];
-    const double dx = PeriodicBox::wrap_delta(x - rx[i], lx), dy = PeriodicBox::wrap_delta(y - ry[i], ly);
-    const double dz = s.z[i] - rz[i];
-    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+    vx[i] += half * fx[i];
+    vy[i] += half * fy[i];
+    vz[i] += half * fz[i];
+    pvx[i] = vx[i] + half * fx[i];
+    pvy[i] = vy[i] + half * fy[i];
+    pvz[i] = vz[i] + half * fz[i];
+    x[i] += dt * vx[i];  // not wrapped here: see wrap_positions
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    const double moved = dx * dx + dy * dy + dz * dz;
+    worst = moved > worst ? moved : worst;
   }
   return worst;
 }
@@ -114,10 +131,10 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 
 // The force evaluation, in two passes, each in parallel over fixed blocks of slots:
 //   pairs:     the one pair loop. For each listed pair (i < j): the contact law (h < 0) or the
-//              van der Waals law (h >= 0); the force on i is stored in the pair's entry.
-//   particles: each particle sums the forces of its own entries and minus those of the entries
-//              that name it (in the list's fixed order), adds its walls and gravity, and takes
-//              its second half kick.
+//              van der Waals law (h >= 0); the force on i is stored in the pair's entry and
+//              added to i's sum over its own entries.
+//   particles: each particle subtracts the forces of the entries that name it (in the list's
+//              fixed order), adds its walls and gravity, and takes its second half kick.
 // Each particle writes only its own slots and entries, and the losses, powers and counts are
 // summed per block in slot order: the bits do not depend on the thread count.
 template <class Vdw, bool kEnergy>
@@ -152,6 +169,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
       const double xi = x[i], yi = y[i], zi = z[i];
       const double vxi = pvx[i], vyi = pvy[i], vzi = pvz[i];
+      double fx = 0, fy = 0, fz = 0;  // i's own entries; the particle pass adds the reverse ones
       for (std::size_t k = first[i]; k < first[i + 1]; ++k) {  // k: the entry of pair (i, j)
         const std::uint32_t j = partner[k];
         const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
@@ -183,7 +201,9 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         pf[3 * k] = f * nx;
         pf[3 * k + 1] = f * ny;
         pf[3 * k + 2] = f * nz;
+        fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
       }
+      fxs[i] = fx, fys[i] = fy, fzs[i] = fz;
     }
     blocks[b] = sums;
   }
@@ -192,8 +212,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   for (std::size_t b = 0; b < nblocks; ++b) {
     BlockSums sums = blocks[b];
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      double fx = 0, fy = 0, fz = 0;
-      for (std::size_t k = first[i]; k < first[i + 1]; ++k) fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
+      double fx = fxs[i], fy = fys[i], fz = fzs[i];
       for (std::size_t r = rev_first[i]; r < rev_first[i + 1]; ++r) {
         const std::size_t k = rev_entry[r];
         fx -= pf[3 * k], fy -= pf[3 * k + 1], fz -= pf[3 * k + 2];

@@ -61,6 +61,7 @@ class Simulation {
  private:
   enum class Pass { initial, step };
   double kick_drift();
+  void wrap_positions();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
   void evaluate_with(const Vdw& vdw, Pass pass);

@@ -1,5 +1,6 @@
 // The state of the system: structure-of-arrays, SI units (m, m/s, N, J).
-// x and y are kept wrapped into [0, Lx) and [0, Ly); z lies between the walls.
+// x and y are wrapped into [0, Lx) and [0, Ly) at each neighbour-list rebuild (in between they
+// may stray by half the skin); z lies between the walls.
 // Storage is re-ordered along space at neighbour-list rebuilds (for memory locality); `id`
 // is each particle's permanent number, the order of the initial state and of every output.
 #pragma once
