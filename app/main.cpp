@@ -31,13 +31,22 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--set", a->overrides, "override one scene key, e.g. --set drive.amplitude_d=0.5");
   cmd->add_option("--threads", a->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_flag("--resume", a->resume, "continue from RUNDIR/checkpoint.h5");
+  cmd->add_flag("--resume", a->resume,
+                "continue from RUNDIR/checkpoint.h5 (same scene and --set; the result is bit-identical)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
   cmd->callback([a] {
     if (a->threads > 0) omp_set_num_threads(a->threads);
     vdwgran::Scene scene = vdwgran::load_scene(a->scene, a->overrides);
-    if (a->resume) throw vdwgran::InputError("--resume: checkpoints are not implemented yet");
-    vdwgran::RunSummary r = vdwgran::run_in_directory(scene, {a->out, !a->quiet});
+    vdwgran::install_stop_handlers();
+    vdwgran::RunOptions options;
+    options.directory = a->out;
+    options.progress = !a->quiet;
+    options.resume = a->resume;
+    vdwgran::RunSummary r = vdwgran::run_in_directory(scene, options);
+    if (r.already_complete) {
+      std::printf("state_hash %s  steps %ld  already complete: nothing to do\n", r.state_hash.c_str(), r.steps);
+      return;
+    }
     std::printf("state_hash %s  steps %ld  wall %.3f s  %.2f ns/particle-step  rebuilds %ld\n", r.state_hash.c_str(),
                 r.steps, r.wall_seconds, r.ns_per_particle_step, r.neighbour_builds);
   });
@@ -71,6 +80,9 @@ int main(int argc, char** argv) {
   } catch (const vdwgran::InputError& e) {
     std::fprintf(stderr, "vdwgran: error: %s\n", e.what());
     return 2;
+  } catch (const vdwgran::RunInterrupted& e) {
+    std::fprintf(stderr, "vdwgran: %s\n", e.what());
+    return 128 + e.signal;  // 130 after SIGINT, 143 after SIGTERM
   } catch (const vdwgran::SimulationError& e) {
     std::fprintf(stderr, "vdwgran: simulation stopped: %s\n", e.what());
     return 3;

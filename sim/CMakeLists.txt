@@ -4,7 +4,10 @@ add_library(vdwgran_sim STATIC
   init.cpp
   neighbour.cpp
   simulation.cpp
-  h5md_writer.cpp
+  files.cpp
+  checkpoint.cpp
+  guards.cpp
+  hdf5_io.cpp
   provenance.cpp
   run.cpp)
 add_dependencies(vdwgran_sim provenance_header)

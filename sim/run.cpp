@@ -1,16 +1,17 @@
 #include "sim/run.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 
+#include "sim/checkpoint.hpp"
 #include "sim/error.hpp"
-#include "sim/h5md_writer.hpp"
+#include "sim/guards.hpp"
+#include "sim/hdf5_io.hpp"
 #include "sim/provenance.hpp"
 #include "sim/simulation.hpp"
 
@@ -19,11 +20,20 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
+
 std::string format_duration(double s) {
   char buf[64];
   if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
   else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(std::fmod(s, 60)));
   else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(std::fmod(s, 3600) / 60));
+  return buf;
+}
+
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
 
@@ -64,112 +74,242 @@ nlohmann::json thermo_json(const Thermo& t) {
           {"collisions", t.collisions}};
 }
 
-}  // namespace
+const char* signal_name(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
 
-void write_file_atomic(const std::string& path, const std::string& text) {
-  std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw InputError("cannot write " + tmp + " (check the directory exists and is writable)");
-  std::size_t done = 0;
-  while (done < text.size()) {
-    ssize_t w = ::write(fd, text.data() + done, text.size() - done);
-    if (w <= 0) {
-      ::close(fd);
-      throw std::runtime_error("write to " + tmp + " failed");
-    }
-    done += std::size_t(w);
+// Accurate, not only stable (the parser refuses what is unstable): said on stderr and in
+// events.jsonl, never silently.
+std::vector<std::string> accuracy_warnings(const Scene& scene, const Derived& dv) {
+  std::vector<std::string> out;
+  const double per_contact = dv.contact_time_pair / scene.dt;
+  if (per_contact < 50)
+    out.push_back("run.dt = " + g(scene.dt) + " s resolves a pair contact (t_c = " + g(dv.contact_time_pair) +
+                  " s) in only " + g(per_contact) +
+                  " steps; below 50 the restitution is off by more than ~1e-3 (PHYSICS.md, Numerical notes)");
+  if (scene.vdw_model == VdwModel::hamaker) {
+    // A pair falling into the Hamaker well from the cutoff crosses the saturated core h0 at
+    // v = sqrt(2 W / m_eff); the force jumps there and at contact, so dt must resolve h0 / v.
+    const double v = std::sqrt(2.0 * dv.well_depth / dv.m_eff_pair);
+    const double crossing_steps = scene.saturation / (v * scene.dt);
+    if (crossing_steps < 10)
+      out.push_back("vdw.model = \"hamaker\" with run.dt = " + g(scene.dt) + " s: a pair captured from the cutoff "
+                    "crosses the saturated core h0 = " + g(scene.saturation) + " m in " + g(crossing_steps) +
+                    " steps (at " + g(v) + " m/s); the energy of the capture is then wrong by up to tens of percent "
+                    "(tests/sim/test_hard_cases.cpp); use run.dt <= " + g(scene.saturation / (10 * v)) +
+                    " s or the shifted law");
   }
-  ::fsync(fd);
-  ::close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  return out;
 }
 
-void append_line(const std::string& path, const std::string& line) {
-  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw InputError("cannot append to " + path);
-  std::string l = line + "\n";
-  ssize_t w = ::write(fd, l.data(), l.size());  // one write with O_APPEND: lines never interleave
-  ::close(fd);
-  if (w != ssize_t(l.size())) throw std::runtime_error("append to " + path + " failed");
+class RunDirectory {
+ public:
+  RunDirectory(const Scene& scene, const RunOptions& options)
+      : scene_(scene),
+        options_(options),
+        dir_(options.directory),
+        events_(dir_ + "/events.jsonl"),
+        checkpoint_(dir_ + "/checkpoint.h5"),
+        traj_(dir_ + "/traj.h5") {}
+
+  RunSummary run();
+
+ private:
+  void start_fresh();
+  bool start_resumed();  // false: the checkpoint is already at the last step
+  void save_checkpoint(const char* reason);
+  int stop_signal(long step) const {
+    return options_.stop_requested ? options_.stop_requested(step) : int(g_stop_signal);
+  }
+  [[noreturn]] void interrupted(int signal_number);
+  nlohmann::json provenance_event(const char* kind) const;
+
+  const Scene& scene_;
+  const RunOptions& options_;
+  const std::string dir_, events_, checkpoint_, traj_;
+  std::unique_ptr<Simulation> sim_;
+  std::unique_ptr<TrajectoryWriter> traj_writer_;
+  GuardLimits limits_{};
+  long first_step_ = 0, last_checkpoint_ = -1;
+};
+
+nlohmann::json RunDirectory::provenance_event(const char* kind) const {
+  const Derived& dv = sim_->derived();
+  nlohmann::json e = {{"event", kind},          {"time", utc_now()}, {"scene_hash", scene_.hash()},
+                      {"seed", scene_.seed},    {"N", dv.n_particles}, {"steps", scene_.steps},
+                      {"dt", scene_.dt},        {"step", sim_->state().step}};
+  for (const auto& [k, v] : provenance_table()) e[k] = v;
+  e["git_dirty"] = build_dirty();
+  e["threads"] = thread_count();
+  return e;
 }
 
-RunSummary run_in_directory(const Scene& scene, const RunOptions& options) {
+void RunDirectory::start_fresh() {
+  namespace fs = std::filesystem;
+  if (fs::exists(checkpoint_))
+    throw InputError("run directory " + dir_ + " already holds a run (checkpoint.h5): continue it with --resume, "
+                     "or give a new directory (nothing was changed)");
+  sim_ = std::make_unique<Simulation>(scene_);
+  limits_ = guard_limits(sim_->derived());
+  try {
+    check_physical_state(*sim_, limits_);
+  } catch (const SimulationError& e) {
+    throw InputError("scene " + scene_.source + ": the initial state is not valid: " + e.what());
+  }
+  write_file_atomic(dir_ + "/scene.toml", scene_.to_toml());
+  append_line(events_, provenance_event("start").dump());
+
+  const Derived& dv = sim_->derived();
+  TrajectoryHeader header{std::size_t(dv.n_particles), {dv.box[0], dv.box[1], dv.box[2]}, scene_.to_toml(),
+                          scene_.hash(), dv.table(), provenance_table()};
+  header.derived.push_back({"amplitude_d", scene_.amplitude_d});
+  header.derived.push_back({"frequency", scene_.frequency});
+  header.derived.push_back({"dt", scene_.dt});
+  traj_writer_ = std::make_unique<TrajectoryWriter>(traj_, header);
+  traj_writer_->append_observables(sim_->thermo());
+  traj_writer_->append_frame(sim_->state(), sim_->time());
+  save_checkpoint("start");
+}
+
+bool RunDirectory::start_resumed() {
+  const Checkpoint c = read_checkpoint_file(checkpoint_);
+  sim_ = std::make_unique<Simulation>(restore(c, scene_, checkpoint_));
+  limits_ = guard_limits(sim_->derived());
+  first_step_ = last_checkpoint_ = c.step();
+  traj_writer_ = TrajectoryWriter::resume(traj_, c.step());
+  nlohmann::json e = provenance_event("resume");
+  e["from_step"] = c.step();
+  append_line(events_, e.dump());
+  return c.step() < scene_.steps;
+}
+
+// The trajectory first (so that traj.h5 always reaches at least the checkpoint's step), then
+// the checkpoint, each by rename.
+void RunDirectory::save_checkpoint(const char* reason) {
+  const long step = sim_->state().step;
+  traj_writer_->commit(step);
+  write_checkpoint_file(checkpoint_, capture(*sim_, scene_));
+  last_checkpoint_ = step;
+  append_line(events_, nlohmann::json({{"event", "checkpoint"}, {"time", utc_now()}, {"step", step},
+                                       {"reason", reason}})
+                           .dump());
+}
+
+void RunDirectory::interrupted(int signal_number) {
+  const long step = sim_->state().step;
+  append_line(events_, nlohmann::json({{"event", "interrupted"}, {"time", utc_now()}, {"step", step},
+                                       {"signal", signal_name(signal_number)}, {"exit", 128 + signal_number}})
+                           .dump());
+  throw RunInterrupted(signal_number, step,
+                       std::string("interrupted by ") + signal_name(signal_number) + " at step " +
+                           std::to_string(step) + "; checkpoint written to " + checkpoint_ +
+                           ", continue with --resume");
+}
+
+RunSummary RunDirectory::run() {
   namespace fs = std::filesystem;
   std::error_code ec;
-  fs::create_directories(options.directory, ec);
-  if (ec) throw InputError("cannot create run directory " + options.directory + ": " + ec.message());
-  const std::string dir = options.directory;
-  const std::string events = dir + "/events.jsonl";
-  const std::string scene_hash = scene.hash();
-
-  Simulation sim(scene);
-  const Derived& dv = sim.derived();
-  write_file_atomic(dir + "/scene.toml", scene.to_toml());
-
-  nlohmann::json start = {{"event", "start"},        {"time", utc_now()},
-                          {"scene_hash", scene_hash}, {"seed", scene.seed},
-                          {"N", dv.n_particles},      {"steps", scene.steps},
-                          {"dt", scene.dt}};
-  for (const auto& [k, v] : provenance_table()) start[k] = v;
-  start["git_dirty"] = build_dirty();
-  start["threads"] = thread_count();
-  append_line(events, start.dump());
-
-  TrajectoryHeader header{std::size_t(dv.n_particles), {dv.box[0], dv.box[1], dv.box[2]}, scene.to_toml(),
-                          scene_hash, dv.table(), provenance_table()};
-  header.derived.push_back({"amplitude_d", scene.amplitude_d});
-  header.derived.push_back({"frequency", scene.frequency});
-  header.derived.push_back({"dt", scene.dt});
-  TrajectoryWriter traj(dir + "/traj.h5", header);
-
-  auto t0 = Clock::now();
-  Progress progress(options.progress, 0, scene.steps, std::size_t(dv.n_particles));
-  try {
-    sim.check_state();
-    traj.append_observables(sim.thermo());
-    traj.append_frame(sim.state(), sim.time());
-    traj.flush();
-    for (long k = 0; k < scene.steps; ++k) {
-      const long next = sim.state().step + 1;
-      const bool thermo = next % scene.thermo_every == 0 || next == scene.steps;
-      sim.step(thermo);
-      if (thermo) {
-        sim.check_state();
-        traj.append_observables(sim.thermo());
-      }
-      if (next % scene.snapshot_every == 0 || next == scene.steps) {
-        traj.append_frame(sim.state(), sim.time());
-        traj.flush();
-      }
-      progress.report(next);
-    }
-    traj.finish();
-  } catch (const SimulationError& e) {
-    traj.flush();
-    append_line(events, nlohmann::json({{"event", "error"}, {"time", utc_now()}, {"step", sim.state().step},
-                                        {"message", e.what()}, {"exit", 3}})
-                            .dump());
-    throw;
-  }
+  fs::create_directories(dir_, ec);
+  if (ec) throw InputError("cannot create run directory " + dir_ + ": " + ec.message());
 
   RunSummary r;
+  if (options_.resume) {
+    if (!start_resumed()) {
+      traj_writer_->finish(scene_.steps);  // traj.h5 was complete already: the same content again
+      r.already_complete = true;
+      r.steps = scene_.steps;
+      r.first_step = scene_.steps;
+      r.state_hash = sim_->state_hash();
+      r.neighbour_builds = sim_->neighbours().builds();
+      return r;
+    }
+  } else {
+    start_fresh();
+  }
+  for (const auto& w : accuracy_warnings(scene_, sim_->derived())) {
+    std::fprintf(stderr, "vdwgran: warning: %s\n", w.c_str());
+    append_line(events_, nlohmann::json({{"event", "warning"}, {"time", utc_now()}, {"message", w}}).dump());
+  }
+
+  const auto t0 = Clock::now();
+  Progress progress(options_.progress, first_step_, scene_.steps, sim_->state().size());
+  try {
+    if (int sig = stop_signal(sim_->state().step)) interrupted(sig);  // caught while starting up
+    while (sim_->state().step < scene_.steps) {
+      const long next = sim_->state().step + 1;
+      const bool last = next == scene_.steps;
+      const bool thermo = next % scene_.thermo_every == 0 || last;
+      const bool frame = next % scene_.snapshot_every == 0 || last;
+      const bool periodic = next % scene_.checkpoint_every == 0 && !last;
+      sim_->step(thermo);
+      const int sig = stop_signal(next);
+      // Nothing is written that has not passed the guards.
+      if (thermo || frame || periodic || sig) check_physical_state(*sim_, limits_);
+      if (thermo) traj_writer_->append_observables(sim_->thermo());
+      if (frame) traj_writer_->append_frame(sim_->state(), sim_->time());
+      if (periodic || sig) save_checkpoint(sig ? signal_name(sig) : "periodic");
+      else if (frame && !last) traj_writer_->commit(next);
+      if (sig) interrupted(sig);
+      progress.report(next);
+    }
+    traj_writer_->finish(scene_.steps);
+    // The final state, so that --resume of a finished run knows it is finished.
+    write_checkpoint_file(checkpoint_, capture(*sim_, scene_));
+    last_checkpoint_ = scene_.steps;
+    append_line(events_, nlohmann::json({{"event", "checkpoint"}, {"time", utc_now()}, {"step", scene_.steps},
+                                         {"reason", "end"}})
+                             .dump());
+  } catch (const SimulationError& e) {
+    long traj_last = -1;
+    try {
+      traj_last = trajectory_progress(traj_).first;
+    } catch (const InputError&) {
+    }
+    const std::string message = std::string(e.what()) + ". The run stopped; the last good checkpoint is step " +
+                                std::to_string(last_checkpoint_) + " in " + checkpoint_ + ", and " + traj_ +
+                                " holds the rows up to step " + std::to_string(traj_last);
+    append_line(events_, nlohmann::json({{"event", "error"}, {"time", utc_now()}, {"step", sim_->state().step},
+                                         {"message", message}, {"last_checkpoint", last_checkpoint_},
+                                         {"exit", 3}})
+                             .dump());
+    throw SimulationError(message);
+  }
+
   r.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  r.steps = scene.steps;
-  r.state_hash = sim.state_hash();
-  r.neighbour_builds = sim.neighbours().builds();
-  r.ns_per_particle_step =
-      scene.steps > 0 ? 1e9 * r.wall_seconds / (double(scene.steps) * double(dv.n_particles)) : 0.0;
+  r.steps = scene_.steps;
+  r.first_step = first_step_;
+  r.state_hash = sim_->state_hash();
+  r.neighbour_builds = sim_->neighbours().builds();
+  const double done = double(scene_.steps - first_step_);
+  r.ns_per_particle_step = done > 0 ? 1e9 * r.wall_seconds / (done * double(sim_->state().size())) : 0.0;
   nlohmann::json end = {{"event", "end"},
                         {"time", utc_now()},
                         {"steps", r.steps},
+                        {"resumed_from", first_step_},
                         {"wall_seconds", r.wall_seconds},
                         {"ns_per_particle_step", r.ns_per_particle_step},
                         {"threads", thread_count()},
                         {"neighbour_builds", r.neighbour_builds},
                         {"state_hash", r.state_hash},
-                        {"final", thermo_json(sim.thermo())}};
-  append_line(events, end.dump());
+                        {"final", thermo_json(sim_->thermo())}};
+  append_line(events_, end.dump());
   return r;
 }
+
+}  // namespace
+
+RunSummary run_in_directory(const Scene& scene, const RunOptions& options) {
+  RunDirectory run(scene, options);
+  return run.run();
+}
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;  // file writes in progress resume; the loop polls the flag
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+int pending_stop_signal() { return int(g_stop_signal); }
 
 }  // namespace vdwgran
