@@ -13,7 +13,7 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
   python3-numpy python3-scipy hdf5-tools
 
-.PHONY: all deps build test demo help clean
+.PHONY: all deps build test demo help clean bench
 all: build
 
 # Installs the Debian packages that are missing (needs root or sudo); does nothing when all are there.
@@ -37,11 +37,18 @@ test: build
 clean:
 	rm -rf $(BUILD)
 
+# ns per particle-step of the benchmark scenes, 1 and 2 threads (medians of BENCH_REPS runs).
+BENCH_REPS ?= 5
+bench: build
+	$(PYTHON) bench/report.py $(BUILD)/bench/bench_step $(BENCH_REPS)
+
 help:
 	@echo "make demo                 install, build, rebuild one figure at the default scale"
 	@echo "make test                 install, build, run all tests (CTest)"
+	@echo "make bench                ns per particle-step of the benchmark scenes, 1 and 2 threads"
 	@echo "make build | deps | clean"
-	@echo "variables: SCALE=smoke|quick|paper (default quick), LAUNCH='srun -n1 -c2', PYTHON, BUILD, JOBS"
+	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS"
+	@$(MAKE) --no-print-directory pipeline-help 2>/dev/null || true
 
 # The figure pipeline (fig1..fig7, figures, check, log, bench, ...) and the demo live in paper/.
 -include paper/pipeline.mk

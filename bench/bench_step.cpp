@@ -23,6 +23,7 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
   for (int k = 0; k < 200; ++k) sim.step(false);  // warm the caches and the list
   const long steps_per_iteration = 200;
   long builds0 = sim.neighbours().builds(), steps = 0;
+  const vdwgran::StepTimers t0 = sim.timers();
   for (auto _ : st) {
     for (long k = 0; k < steps_per_iteration; ++k) sim.step(false);
     steps += steps_per_iteration;
@@ -32,6 +33,13 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
       benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   st.counters["rebuilds_per_1000_steps"] = 1000.0 * double(sim.neighbours().builds() - builds0) / double(steps);
   st.counters["N"] = double(sim.derived().n_particles);
+  const vdwgran::StepTimers& t1 = sim.timers();
+  const double pairs = t1.pairs - t0.pairs, particles = t1.particles - t0.particles;
+  const double neighbours = t1.neighbours - t0.neighbours, integration = t1.integration - t0.integration;
+  const double all = pairs + particles + neighbours + integration;
+  st.counters["share_pairs"] = pairs / all;
+  st.counters["share_walls_integration"] = (particles + integration) / all;
+  st.counters["share_neighbours"] = neighbours / all;
   double listed = 0;
   for (std::size_t i = 0; i < sim.state().size(); ++i) listed += sim.neighbours().count(i);
   st.counters["neighbours_per_particle"] = listed / double(sim.state().size());

@@ -1,5 +1,6 @@
 #include "sim/simulation.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -8,6 +9,22 @@
 #include "sim/init.hpp"
 
 namespace vdwgran {
+namespace {
+
+// Adds the seconds since the last call to one of the step's timers.
+class PhaseClock {
+ public:
+  void lap(double& into) {
+    auto now = std::chrono::steady_clock::now();
+    into += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
 
 Simulation::Simulation(const Scene& scene)
     : scene_(scene),
@@ -50,9 +67,11 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
 // predictor v~(t+dt) = v(t+dt/2) + dt/2 f(t)/m = v(t) + dt f(t)/m (the scheme LAMMPS and most
 // DEM codes use, with the half step made explicit), whose error is O(dt^2 df/dt) per step.
 void Simulation::step(bool with_energy) {
+  PhaseClock clock;
   const double moved_sq = kick_drift();
   ++state_.step;
   walls_ = drive_.at(time());
+  clock.lap(timers_.integration);
   const double skin = scene_.skin_d * scene_.diameter;
   if (moved_sq > 0.25 * skin * skin) {
     wrap_positions();
@@ -60,6 +79,7 @@ void Simulation::step(bool with_energy) {
     state_.permute(order);
     for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
     list_.build(state_, &order);
+    clock.lap(timers_.neighbours);
   }
   evaluate(Pass::step, with_energy);
 }
@@ -162,6 +182,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   double *const fxs = state_.fx.data(), *const fys = state_.fy.data(), *const fzs = state_.fz.data();
   std::uint8_t* const wall_touching = state_.wall_touching.data();
   BlockSums* const blocks = blocks_.data();
+  PhaseClock clock;
 
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nblocks; ++b) {
@@ -207,6 +228,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     }
     blocks[b] = sums;
   }
+  clock.lap(timers_.pairs);
 
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nblocks; ++b) {
@@ -253,6 +275,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     }
     blocks[b] = sums;
   }
+  clock.lap(timers_.particles);
 }
 
 // Totals of the blocks in block order, then the books: W += dt/2 (P(t) + P(t+dt)), the same

@@ -24,6 +24,14 @@ struct Thermo {
   double max_overlap_d;  // largest pair overlap / d
 };
 
+// Wall seconds spent in each phase of the step since construction (for `make bench`).
+struct StepTimers {
+  double integration = 0;  // first kick, drift, books
+  double neighbours = 0;   // wrap, spatial order, list rebuild
+  double pairs = 0;        // the pair pass
+  double particles = 0;    // reverse sums, walls, second kick
+};
+
 class Simulation {
  public:
   // Builds the initial state the scene asks for (seeded gas or explicit) and evaluates the
@@ -55,6 +63,7 @@ class Simulation {
   const NeighbourList& neighbours() const { return list_; }
   double time() const { return double(state_.step) * scene_.dt; }
   double initial_energy() const { return initial_energy_; }
+  const StepTimers& timers() const { return timers_; }
   // FNV-1a of step, positions and velocities: the state's fingerprint in tests and logs.
   std::string state_hash() const;
 
@@ -82,6 +91,7 @@ class Simulation {
   std::vector<double> pair_force_;
   std::vector<BlockSums> blocks_;
   BlockSums last_{};
+  StepTimers timers_{};
 };
 
 }  // namespace vdwgran

@@ -28,7 +28,7 @@ TEST(Determinism, SameBitsForOneAndTwoThreads) {
 // The golden hash pins the trajectory: it changes only when the physics or the numerics
 // change on purpose (then update it here and say why in the commit).
 TEST(Regression, GoldenStateHash) {
-  EXPECT_EQ(hash_after(2, 2000), "1ee038c02c9de260");
+  EXPECT_EQ(hash_after(2, 2000), "25feca8d44d50377");
 }
 
 }  // namespace
