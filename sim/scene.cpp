@@ -15,6 +15,7 @@
 
 #include "sim/error.hpp"
 #include "sim/hash.hpp"
+#include "sim/params.hpp"
 
 namespace vdwgran {
 namespace {
@@ -165,8 +166,12 @@ class SceneReader {
         std::string key(kk.str());
         const auto& known = it->second;
         if (std::find(known.begin(), known.end(), key) == known.end()) {
-          throw InputError("scene " + source_ + ": unknown key " + section + "." + key +
-                           did_you_mean(key, known) + "; allowed in [" + section + "]: " + join(known));
+          std::string hint = did_you_mean(key, known);
+          for (const auto& [other, keys] : schema())  // the right key in the wrong section
+            if (hint.empty() && std::find(keys.begin(), keys.end(), key) != keys.end())
+              hint = " (did you mean '" + other + "." + key + "'? it belongs to [" + other + "])";
+          throw InputError("scene " + source_ + ": unknown key " + section + "." + key + hint + "; allowed in [" +
+                           section + "]: " + join(known));
         }
       }
     }
@@ -177,14 +182,22 @@ class SceneReader {
   std::string source_;
 };
 
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
 // Range check that names the key: lo < v (or lo <= v when lo_closed), v < hi (or <=).
 struct Range {
   double lo, hi;
   bool lo_closed, hi_closed;
   std::string describe() const {
     std::string s;
-    if (std::isfinite(lo)) s += std::string(lo_closed ? ">= " : "> ") + std::to_string(lo);
-    if (std::isfinite(hi)) s += std::string(s.empty() ? "" : " and ") + (hi_closed ? "<= " : "< ") + std::to_string(hi);
+    if (std::isfinite(lo)) s += std::string(lo_closed ? ">= " : "> ") + format_double(lo);
+    if (std::isfinite(hi)) s += std::string(s.empty() ? "" : " and ") + (hi_closed ? "<= " : "< ") + format_double(hi);
     return s;
   }
   bool contains(double v) const {
@@ -195,14 +208,7 @@ struct Range {
   }
 };
 constexpr double kInf = INFINITY;
-
-std::string format_double(double v) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+constexpr double kMaxGasFillingFraction = 0.34;
 
 void apply_override(toml::table& root, const std::string& source, const std::string& assignment) {
   auto eq = assignment.find('=');
@@ -223,7 +229,9 @@ void apply_override(toml::table& root, const std::string& source, const std::str
   if (!root.contains(section)) root.insert(section, toml::table{});
   toml::table* t = root[section].as_table();
   if (!t) throw InputError("scene " + source + ": [" + section + "] is not a table");
-  t->insert_or_assign(name, *parsed.get("v"));
+  const toml::node* v = parsed.get("v");
+  if (!v) throw InputError("--set " + assignment + ": VALUE is not a TOML value");
+  t->insert_or_assign(name, *v);
 }
 
 }  // namespace
@@ -387,11 +395,27 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   s.skin_d = r.number("run", "skin_d", s.skin_d);
   check("run.skin_d", s.skin_d, {0, 2, false, true}, " diameters");
 
-  // Velocity Verlet on the contact spring is stable for dt < 2 / omega_0 with
-  // omega_0 = sqrt(k / m_eff), m_eff = m/2 for a pair (PHYSICS.md "Numerical notes").
-  double mass = s.density * M_PI * std::pow(s.diameter, 3) / 6.0;
-  double dt_max = 2.0 / std::sqrt(s.stiffness / (0.5 * mass));
-  check("run.dt", s.dt, {0, dt_max, false, false}, " s (velocity Verlet stability limit 2/omega_0 of the contact spring)");
+  // The time step (PHYSICS.md "Numerical notes"). Velocity Verlet on one pair's contact spring
+  // is stable for dt < 2 / omega_0, omega_0 = sqrt(k / m_eff), m_eff = m/2; in a dense packing
+  // the fastest normal mode is faster (an FCC block of springs: about 2 omega_0,
+  // tests/sim/test_hard_cases.cpp), and a contact must also be resolved. The limit enforced is
+  // t_c / 10, ten steps per pair contact: below both stability limits, and the restitution is
+  // still within a few percent there (a warning at run time below 50 steps).
+  {
+    const double mass = s.density * M_PI * std::pow(s.diameter, 3) / 6.0;
+    const double gamma = restitution_to_damping(s.restitution, s.stiffness, 0.5 * mass);
+    const double t_c = contact_time(s.stiffness, gamma, 0.5 * mass);
+    const double dt_verlet = 2.0 / std::sqrt(s.stiffness / (0.5 * mass));
+    check("run.dt", s.dt, {0, t_c / 10, false, true},
+          " s: the stability limit of velocity Verlet is 2/omega_0 = " + format_double(dt_verlet) +
+              " s for one pair, about half that in a dense packing, and a contact (t_c = " + format_double(t_c) +
+              " s) needs at least 10 steps");
+    const double period = 1.0 / s.frequency;
+    if (s.dt > period / 20)
+      r.fail("run.dt", "= " + format_double(s.dt) + " s does not resolve the drive: drive.frequency = " +
+                           format_double(s.frequency) + " Hz needs at least 20 steps per period, run.dt <= " +
+                           format_double(period / 20) + " s");
+  }
 
   // The minimum-image convention needs each periodic side longer than two interaction ranges.
   double reach = 1.0 + s.cutoff_d + s.skin_d;
@@ -399,6 +423,21 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
     if (s.size_d[k] <= 2 * reach)
       r.fail(axis[k], "= " + format_double(s.size_d[k]) + " is too small: must be > 2 (1 + vdw.cutoff_d + run.skin_d) = " +
                           format_double(2 * reach) + " diameters");
+
+  // Whether the particles fit. A random gas is placed by random sequential addition, which
+  // jams near phi = 0.38 and slows down long before (tests/sim/test_guards.cpp times it).
+  const long n = particle_count(s);
+  const double phi = double(n) * M_PI / 6.0 / (s.size_d[0] * s.size_d[1] * s.size_d[2]);
+  const char* n_key = s.count_given ? "particles.count" : "particles.filling_fraction";
+  if (n < 1)
+    r.fail(n_key, "gives N = " + std::to_string(n) + " particles in a box of " + format_double(s.size_d[0]) + " x " +
+                      format_double(s.size_d[1]) + " x " + format_double(s.size_d[2]) + " d: at least 1 is needed");
+  if (s.init_mode == InitMode::gas && phi > kMaxGasFillingFraction)
+    r.fail(n_key, "= " + (s.count_given ? std::to_string(s.count) : format_double(s.filling_fraction)) +
+                      " (N = " + std::to_string(n) + ", phi = " + format_double(phi) +
+                      ") is too high to place a random gas: random sequential addition jams near phi = 0.38, "
+                      "so init.mode = \"gas\" takes phi <= " + format_double(kMaxGasFillingFraction) +
+                      "; use init.mode = \"explicit\" for denser states");
   return s;
 }
 
