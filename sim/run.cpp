@@ -90,11 +90,11 @@ std::vector<std::string> accuracy_warnings(const Scene& scene, const Derived& dv
     // v = sqrt(2 W / m_eff); the force jumps there and at contact, so dt must resolve h0 / v.
     const double v = std::sqrt(2.0 * dv.well_depth / dv.m_eff_pair);
     const double crossing_steps = scene.saturation / (v * scene.dt);
-    if (crossing_steps < 10)
+    if (crossing_steps < 30)
       out.push_back("vdw.model = \"hamaker\" with run.dt = " + g(scene.dt) + " s: a pair captured from the cutoff "
                     "crosses the saturated core h0 = " + g(scene.saturation) + " m in " + g(crossing_steps) +
-                    " steps (at " + g(v) + " m/s); the energy of the capture is then wrong by up to tens of percent "
-                    "(tests/sim/test_hard_cases.cpp); use run.dt <= " + g(scene.saturation / (10 * v)) +
+                    " steps (at " + g(v) + " m/s); the energy of a capture is then wrong by more than 1 percent (30 % at 1 step) "
+                    "(tests/sim/test_hard_cases.cpp); use run.dt <= " + g(scene.saturation / (30 * v)) +
                     " s or the shifted law");
   }
   return out;

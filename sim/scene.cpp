@@ -397,8 +397,8 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
 
   // The time step (PHYSICS.md "Numerical notes"). Velocity Verlet on one pair's contact spring
   // is stable for dt < 2 / omega_0, omega_0 = sqrt(k / m_eff), m_eff = m/2; in a dense packing
-  // the fastest normal mode is faster (an FCC block of springs: about 2 omega_0,
-  // tests/sim/test_hard_cases.cpp), and a contact must also be resolved. The limit enforced is
+  // the fastest normal mode is faster (an FCC block of springs blows up at 0.7 x 2/omega_0 and
+  // loses 40 % of its energy at 0.5 x, tests/sim/test_hard_cases.cpp), and a contact must be resolved. The limit enforced is
   // t_c / 10, ten steps per pair contact: below both stability limits, and the restitution is
   // still within a few percent there (a warning at run time below 50 steps).
   {
