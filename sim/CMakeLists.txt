@@ -9,7 +9,8 @@ add_library(vdwgran_sim STATIC
   guards.cpp
   hdf5_io.cpp
   provenance.cpp
-  run.cpp)
+  run.cpp
+  probes.cpp)
 add_dependencies(vdwgran_sim provenance_header)
 target_include_directories(vdwgran_sim PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${CMAKE_BINARY_DIR}/generated ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(vdwgran_sim

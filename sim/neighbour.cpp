@@ -12,8 +12,10 @@ int neighbour_cells(int c, int n, bool periodic, int out[3]) {
   int k = 0;
   for (int o = -1; o <= 1; ++o) {
     int cc = c + o;
-    if (periodic) cc = (cc + n) % n;
-    else if (cc < 0 || cc >= n) continue;
+    if (periodic)
+      cc = (cc + n) % n;
+    else if (cc < 0 || cc >= n)
+      continue;
     bool seen = false;
     for (int m = 0; m < k; ++m) seen |= out[m] == cc;
     if (!seen) out[k++] = cc;
@@ -35,7 +37,9 @@ struct NeighbourList::Grid {
     cy = std::min(ncy - 1, int(y * sy));
     cz = std::min(ncz - 1, int((z - zmin) * sz));
   }
-  std::uint32_t index(int cx, int cy, int cz) const { return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx); }
+  std::uint32_t index(int cx, int cy, int cz) const {
+    return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx);
+  }
 };
 
 NeighbourList::Grid NeighbourList::grid(const State& s) const {
@@ -108,19 +112,18 @@ void NeighbourList::build_rows(const State& s) {
   };
 
   offset_.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
+  const bool parallel = n >= kParallelMin;
+  parallel_for(n, parallel, [&](std::size_t i) {
     std::uint32_t k = 0;
     for_partners(i, [&](std::uint32_t) { ++k; });
     offset_[i + 1] = k;
-  }
+  });
   for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
   list_.resize(offset_[n]);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, parallel, [&](std::size_t i) {
     std::uint32_t* out = &list_[offset_[i]];
     for_partners(i, [&](std::uint32_t j) { *out++ = j; });
-  }
+  });
 }
 
 void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* order) {
@@ -133,8 +136,7 @@ void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* orde
   // Carry the contact flag of every pair that was already listed.
   std::vector<std::uint8_t> touching(list_.size(), 0);
   if (!touching_.empty()) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
+    parallel_for(n, n >= kParallelMin, [&](std::size_t i) {
       const std::uint32_t oi = order ? (*order)[i] : std::uint32_t(i);  // slots at the last build
       for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
         const std::uint32_t oj = order ? (*order)[list_[e]] : list_[e];
@@ -145,7 +147,7 @@ void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* orde
             break;
           }
       }
-    }
+    });
   }
   touching_.swap(touching);
   build_reverse();
@@ -160,10 +162,12 @@ void NeighbourList::build_reverse() {
   for (std::size_t j = 0; j < n; ++j) reverse_offset_[j + 1] += reverse_offset_[j];
   reverse_.resize(list_.size());
   std::vector<std::uint32_t> fill(reverse_offset_.begin(), reverse_offset_.end() - 1);
-  for (std::size_t e = 0; e < list_.size(); ++e) reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
+  for (std::size_t e = 0; e < list_.size(); ++e)
+    reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
 }
 
-void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags, long builds) {
+void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,
+                            long builds) {
   build_rows(reference);
   touching_ = flags;
   touching_.resize(list_.size(), 0);
@@ -175,7 +179,6 @@ void NeighbourList::restore(const State& reference, const std::vector<std::uint8
 double NeighbourList::max_displacement_sq(const State& s) const {
   double worst = 0;
   const std::size_t n = s.size();
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = PeriodicBox::wrap_delta(s.x[i] - ref_x_[i], box_.lx);
     const double dy = PeriodicBox::wrap_delta(s.y[i] - ref_y_[i], box_.ly);

@@ -31,7 +31,8 @@ Simulation::Simulation(const Scene& scene)
       derived_(derive(scene)),
       drive_(scene),
       state_(initial_state(scene, derived_)),
-      list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach, scene.skin_d * scene.diameter) {
+      list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach,
+            scene.skin_d * scene.diameter) {
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(0.0);
   wrap_positions();
@@ -43,12 +44,14 @@ Simulation::Simulation(const Scene& scene)
 }
 
 Simulation::Simulation(const Scene& scene, State state, const State& list_reference,
-                       const std::vector<std::uint8_t>& touching, long list_builds, double initial_energy)
+                       const std::vector<std::uint8_t>& touching, long list_builds,
+                       double initial_energy)
     : scene_(scene),
       derived_(derive(scene)),
       drive_(scene),
       state_(std::move(state)),
-      list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach, scene.skin_d * scene.diameter),
+      list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach,
+            scene.skin_d * scene.diameter),
       initial_energy_(initial_energy) {
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->assign(state_.size(), 0.0);
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
@@ -93,10 +96,14 @@ void Simulation::wrap_positions() {
   for (std::size_t i = 0; i < state_.size(); ++i) {
     double& x = state_.x[i];
     double& y = state_.y[i];
-    if (x < 0.0) x += lx;
-    else if (x >= lx) x -= lx;
-    if (y < 0.0) y += ly;
-    else if (y >= ly) y -= ly;
+    if (x < 0.0)
+      x += lx;
+    else if (x >= lx)
+      x -= lx;
+    if (y < 0.0)
+      y += ly;
+    else if (y >= ly)
+      y -= ly;
   }
 }
 
@@ -111,23 +118,30 @@ double Simulation::kick_drift() {
   double *__restrict vx = state_.vx.data(), *__restrict vy = state_.vy.data(), *__restrict vz = state_.vz.data();
   const double *__restrict fx = state_.fx.data(), *__restrict fy = state_.fy.data(),
                            *__restrict fz = state_.fz.data();
-  double *__restrict pvx = pvx_.data(), *__restrict pvy = pvy_.data(), *__restrict pvz = pvz_.data();
+  double* __restrict pvx = pvx_.data(), * __restrict pvy = pvy_.data(), * __restrict pvz = pvz_.data();
+  const std::size_t nblocks = blocks_.size();
+  if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
+  double* const block_moved = block_moved_.data();
+  parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
+    double worst = 0;
+    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
+      vx[i] += half * fx[i];
+      vy[i] += half * fy[i];
+      vz[i] += half * fz[i];
+      pvx[i] = vx[i] + half * fx[i];
+      pvy[i] = vy[i] + half * fy[i];
+      pvz[i] = vz[i] + half * fz[i];
+      x[i] += dt * vx[i];  // not wrapped here: see wrap_positions
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+      const double moved = dx * dx + dy * dy + dz * dz;
+      worst = moved > worst ? moved : worst;
+    }
+    block_moved[b] = worst;
+  });
   double worst = 0;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    vx[i] += half * fx[i];
-    vy[i] += half * fy[i];
-    vz[i] += half * fz[i];
-    pvx[i] = vx[i] + half * fx[i];
-    pvy[i] = vy[i] + half * fy[i];
-    pvz[i] = vz[i] + half * fz[i];
-    x[i] += dt * vx[i];  // not wrapped here: see wrap_positions
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
-    const double moved = dx * dx + dy * dy + dz * dz;
-    worst = moved > worst ? moved : worst;
-  }
+  for (std::size_t b = 0; b < nblocks; ++b) worst = std::max(worst, block_moved[b]);
   return worst;
 }
 
@@ -142,7 +156,8 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
                   : evaluate_with<VdwHamaker, false>(derived_.vdw_hamaker, pass);
       break;
     case VdwModel::off:
-      with_energy ? evaluate_with<VdwOff, true>(VdwOff{}, pass) : evaluate_with<VdwOff, false>(VdwOff{}, pass);
+      with_energy ? evaluate_with<VdwOff, true>(VdwOff{}, pass)
+                  : evaluate_with<VdwOff, false>(VdwOff{}, pass);
       break;
   }
   close_books(pass);
@@ -170,7 +185,8 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
   // Raw pointers in locals: the compiler may then keep them in registers across the stores
   // (a store through std::uint8_t* could otherwise alias anything).
-  std::uint8_t* const was = list_.touching().data();  // per entry: in contact at the last evaluation
+  std::uint8_t* const was =
+      list_.touching().data();  // per entry: in contact at the last evaluation
   double* const pf = pair_force_.data();
   const std::uint32_t* const first = list_.offsets();
   const std::uint32_t* const partner = list_.partners();
@@ -179,13 +195,14 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const double *const x = state_.x.data(), *const y = state_.y.data(), *const z = state_.z.data();
   const double *const pvx = pvx_.data(), *const pvy = pvy_.data(), *const pvz = pvz_.data();
   double *const vx = state_.vx.data(), *const vy = state_.vy.data(), *const vz = state_.vz.data();
-  double *const fxs = state_.fx.data(), *const fys = state_.fy.data(), *const fzs = state_.fz.data();
+  double *const fxs = state_.fx.data(), *const fys = state_.fy.data(),
+                *const fzs = state_.fz.data();
   std::uint8_t* const wall_touching = state_.wall_touching.data();
   BlockSums* const blocks = blocks_.data();
   PhaseClock clock;
 
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t b = 0; b < nblocks; ++b) {
+  const bool parallel = n >= kParallelMin;
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
     BlockSums sums;
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
       const double xi = x[i], yi = y[i], zi = z[i];
@@ -227,11 +244,10 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       fxs[i] = fx, fys[i] = fy, fzs[i] = fz;
     }
     blocks[b] = sums;
-  }
+  });
   clock.lap(timers_.pairs);
 
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t b = 0; b < nblocks; ++b) {
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
     BlockSums sums = blocks[b];
     for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
       double fx = fxs[i], fy = fys[i], fz = fzs[i];
@@ -274,7 +290,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       }
     }
     blocks[b] = sums;
-  }
+  });
   clock.lap(timers_.particles);
 }
 
@@ -312,7 +328,8 @@ double Simulation::mechanical_energy() const {
 }
 
 Thermo Simulation::thermo() const {
-  if (!energies_current_) throw std::logic_error("Simulation::thermo: energies not evaluated at this step");
+  if (!energies_current_)
+    throw std::logic_error("Simulation::thermo: energies not evaluated at this step");
   const State& s = state_;
   Thermo t{};
   t.step = s.step;
@@ -354,8 +371,9 @@ void Simulation::check_state() const {
       }
     if (s.z[i] < walls_.z_bottom - r || s.z[i] > walls_.z_top + r) {
       std::ostringstream os;
-      os << "step " << s.step << ": particle " << s.id[i] << " left the box through a wall: z = " << s.z[i]
-         << " m, walls at " << walls_.z_bottom << " and " << walls_.z_top << " m";
+      os << "step " << s.step << ": particle " << s.id[i]
+         << " left the box through a wall: z = " << s.z[i] << " m, walls at " << walls_.z_bottom
+         << " and " << walls_.z_top << " m";
       throw SimulationError(os.str());
     }
   }

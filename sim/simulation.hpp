@@ -90,6 +90,7 @@ class Simulation {
   std::vector<double> pvx_, pvy_, pvz_;
   std::vector<double> pair_force_;
   std::vector<BlockSums> blocks_;
+  std::vector<double> block_moved_;  // largest squared displacement per block
   BlockSums last_{};
   StepTimers timers_{};
 };

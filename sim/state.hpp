@@ -7,11 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-namespace vdwgran {
+#include "sim/parallel.hpp"
 
-// Below this many particles the loops run on one thread: a parallel region costs a few
-// microseconds, more than the work. Threads never change the results, only the speed.
-inline constexpr std::size_t kParallelMin = 1024;
+namespace vdwgran {
 
 // Sums over particles are taken block by block (blocks of this many storage slots, each
 // summed in slot order) and then over blocks in order: the same bits for any thread count.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/probes.hpp"
 #include "test_helpers.hpp"
 
 namespace vdwgran {
@@ -19,25 +20,26 @@ std::string num(double v) {
   return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
 }
 
+double measured_pair_restitution(double v, double restitution, double dt) {
+  ProbeSettings p;
+  p.restitution = restitution;
+  p.dt = dt;
+  return vdwgran::measured_pair_restitution(v, p);
+}
+
+double measured_wall_restitution(double v, double restitution, double dt) {
+  ProbeSettings p;
+  p.restitution = restitution;
+  p.dt = dt;
+  return vdwgran::measured_wall_restitution(v, p);
+}
+
 // Two particles on the x axis, approaching at relative speed 2v, vdW as given.
 std::string pair_scene(double v, double restitution, const std::string& vdw, double dt) {
   return "[box]\nsize_d = [12.0, 5.0, 5.0]\n[contact]\nrestitution = " + num(restitution) +
          "\n[vdw]\nmodel = \"" + vdw + "\"\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n" +
          "positions_d = [[4.0, 2.5, 2.5], [5.5, 2.5, 2.5]]\nvelocities = [[" + num(v) + ", 0, 0], [" +
          num(-v) + ", 0, 0]]\n[run]\ndt = " + num(dt) + "\n";
-}
-
-// Relative speed after the pair has separated beyond the interaction range, over the speed before.
-double measured_pair_restitution(double v, double restitution, double dt) {
-  Simulation sim(test::scene(pair_scene(v, restitution, "off", dt)));
-  bool touched = false;
-  test::run_until(sim, 2000000, [&](const Simulation& s) {
-    double gap = test::particle(s, 1).x - test::particle(s, 0).x - d;
-    if (gap < 0) touched = true;
-    return touched && gap > 0.3 * d;
-  });
-  EXPECT_TRUE(touched);
-  return (test::particle(sim, 1).vx - test::particle(sim, 0).vx) / (2 * v);
 }
 
 TEST(Collisions, PairRestitutionAtPaperTimeStep) {
@@ -62,22 +64,6 @@ TEST(Collisions, PairRestitutionIndependentOfSpeed) {
   EXPECT_NEAR(measured_pair_restitution(0.001, 0.9, 1e-6), measured_pair_restitution(0.05, 0.9, 1e-6), 2e-3);
 }
 
-double measured_wall_restitution(double v, double restitution, double dt) {
-  Scene s = test::scene("[box]\nsize_d = [8.0, 8.0, 6.0]\n[contact]\nrestitution = " + num(restitution) +
-                        "\n[vdw]\nmodel = \"off\"\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n"
-                        "positions_d = [[4.0, 4.0, 1.0]]\nvelocities = [[0, 0, " +
-                        num(-v) + "]]\n[run]\ndt = " + num(dt) + "\n");
-  Simulation sim(s);
-  bool touched = false;
-  test::run_until(sim, 2000000, [&](const Simulation& m) {
-    double z = test::particle(m, 0).z;
-    if (z < 0.5 * d) touched = true;
-    return touched && z > 0.7 * d;
-  });
-  EXPECT_TRUE(touched);
-  return test::particle(sim, 0).vz / v;
-}
-
 TEST(Collisions, WallRestitutionAtPaperTimeStep) {
   double eps = measured_wall_restitution(0.01, 0.9, 1e-6);
   EXPECT_NEAR(eps, 0.9, 2e-3) << "measured " << eps;
@@ -99,6 +85,16 @@ TEST(Collisions, VdwAttractsParticlesAtRest) {
     EXPECT_LT(test::particle(sim, 1).vx, 0) << law;
     EXPECT_LT(test::particle(sim, 1).x - test::particle(sim, 0).x, 1.1 * d) << law;
   }
+}
+
+TEST(Collisions, MeasuredCaptureSpeedNearTheEstimate) {
+  // The estimate of `vdwgran info` (elastic-contact approximation) against a bisection on
+  // real collisions: same order, within 30%.
+  ProbeSettings p;
+  p.vdw_model = "shifted";
+  const double measured = measured_capture_speed(p, 0.02), estimate = derive(test::scene("")).capture_speed;
+  EXPECT_NEAR(measured, estimate, 0.3 * estimate) << "measured " << measured << " estimate " << estimate;
+  RecordProperty("capture_speed_measured", num(measured));
 }
 
 TEST(Collisions, SlowPairIsCapturedFastPairEscapes) {
