@@ -1,7 +1,5 @@
+# All test suites (labels: unit, regression, pipeline, slurm, slow).
 find_package(GTest REQUIRED)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim/CMakeLists.txt)
-  add_subdirectory(sim)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/CMakeLists.txt)
-  add_subdirectory(analysis)
-endif()
+add_subdirectory(sim)
+add_subdirectory(analysis)
+add_subdirectory(pipeline)
