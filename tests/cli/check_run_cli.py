@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Exit statuses and messages of `vdwgran run` (CONTRACT.md): 3 and the guard's message for a
+run that goes bad, with the last good checkpoint kept; 2 for a resume with another scene, for
+a fresh run into a run directory, for --resume with nothing to resume; 0 and 'already
+complete' for resuming a finished run.
+
+usage: check_run_cli.py VDWGRAN SCRATCH_DIR
+"""
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import h5py
+
+NAN_SCENE = """[particles]
+diameter = 6.103515625e-05
+[box]
+size_d = [10.0, 10.0, 18.5]
+[vdw]
+model = "off"
+[init]
+mode = "explicit"
+positions_d = [[4.0, 5.0, 5.0], [6.0, 5.0, 5.0]]
+velocities = [[64.0, 0.0, 0.0], [-64.0, 0.0, 0.0]]
+[run]
+dt = 9.5367431640625e-07
+steps = 50
+thermo_every = 1
+"""
+
+SMALL = """[particles]
+count = 200
+[box]
+size_d = [12.0, 10.0, 10.0]
+[run]
+steps = 300
+thermo_every = 50
+snapshot_every = 100
+checkpoint_every = 150
+"""
+
+
+def main():
+    vdwgran, scratch = sys.argv[1], pathlib.Path(sys.argv[2])
+    shutil.rmtree(scratch, ignore_errors=True)
+    scratch.mkdir(parents=True)
+    failures = []
+
+    def run(args, rc, *fragments):
+        p = subprocess.run([vdwgran] + args, capture_output=True, text=True, timeout=120)
+        text = p.stdout + p.stderr
+        if p.returncode != rc:
+            failures.append(f"{' '.join(args)}: exit {p.returncode}, expected {rc}: {text.strip()[:300]}")
+        for f in fragments:
+            if f not in text:
+                failures.append(f"{' '.join(args)}: output lacks '{f}': {text.strip()[:300]}")
+        return text
+
+    bad = scratch / "nan.toml"
+    bad.write_text(NAN_SCENE)
+    run(["run", str(bad), "-o", str(scratch / "nan"), "-q"], 3,
+        "simulation stopped", "step 1 ", "particle 0", "not finite", "last good checkpoint is step 0")
+    with h5py.File(scratch / "nan" / "checkpoint.h5", "r") as f:
+        if int(f.attrs["step"]) != 0:
+            failures.append("the last good checkpoint is not step 0")
+    with h5py.File(scratch / "nan" / "traj.h5", "r") as f:
+        if list(f["particles/all/position/step"][()]) != [0]:
+            failures.append("traj.h5 of the stopped run does not hold exactly the good frame 0")
+
+    small = scratch / "small.toml"
+    small.write_text(SMALL)
+    rd = str(scratch / "small")
+    run(["run", str(small), "-o", rd, "-q", "--resume"], 2, "nothing to resume")
+    run(["run", str(small), "-o", rd, "-q"], 0, "state_hash")
+    run(["run", str(small), "-o", rd, "-q"], 2, "already holds a run", "--resume")
+    run(["run", str(small), "-o", rd, "-q", "--resume"], 0, "already complete")
+    run(["run", str(small), "-o", rd, "-q", "--resume", "--set", "contact.restitution=0.8"], 2,
+        "contact.restitution: 0.9 -> 0.8")
+    run(["run", str(small), "-o", rd, "-q", "--resume", "--set", "run.steps=600"], 2, "run.steps: 300 -> 600")
+    for f in failures:
+        print("FAIL", f)
+    print(f"{len(failures)} failures")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
