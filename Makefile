@@ -13,7 +13,7 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
   python3-numpy python3-scipy hdf5-tools
 
-.PHONY: all deps build test demo help clean bench
+.PHONY: all deps build test demo help clean bench speed-vs-error
 all: build
 
 # Installs the Debian packages that are missing (needs root or sudo); does nothing when all are there.
@@ -42,16 +42,24 @@ BENCH_REPS ?= 5
 bench: build
 	$(PYTHON) bench/report.py $(BUILD)/bench/bench_step $(BENCH_REPS)
 
+# Error against cost for dt = 5e-7 .. 2e-5 s and both vdW laws (about 15 minutes here).
+speed-vs-error: build
+	$(PYTHON) bench/speed_vs_error.py --build $(BUILD)
+
 help:
 	@echo "make demo                 install, build, rebuild one figure at the default scale"
 	@echo "make test                 install, build, run all tests (CTest)"
 	@echo "make bench                ns per particle-step of the benchmark scenes, 1 and 2 threads"
+	@echo "make speed-vs-error       error against cost for dt 5e-7 .. 2e-5 s -> paper/figures/speed_vs_error.png"
 	@echo "make build | deps | clean"
 	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS"
 	@$(MAKE) --no-print-directory pipeline-help 2>/dev/null || true
+	@$(MAKE) --no-print-directory slurm-help 2>/dev/null || true
 
-# The figure pipeline (fig1..fig7, figures, check, log, bench, ...) and the demo live in paper/.
+# The figure pipeline (fig1..fig7, figures, check, log, estimate) and the demo live in paper/.
 -include paper/pipeline.mk
+# Slurm: LAUNCH=slurm, make slurm-test, make slurm-help (cluster/README.md).
+-include cluster/cluster.mk
 
 ifeq ($(wildcard paper/pipeline.mk),)
 demo: build
