@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/error.hpp"
 #include "sim/probes.hpp"
 
 int main(int argc, char** argv) {
@@ -24,19 +25,27 @@ int main(int argc, char** argv) {
       ProbeSettings p;
       p.dt = dt;
       p.vdw_model = law;
-      auto t0 = std::chrono::steady_clock::now();
-      const double balance = vdwgran::energy_balance_error(p, 0.02);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      nlohmann::json row = {{"law", law},
-                            {"dt", dt},
-                            {"pair_restitution", vdwgran::measured_pair_restitution(0.01, p)},
-                            {"wall_restitution", vdwgran::measured_wall_restitution(0.01, p)},
-                            {"balance_error", balance},
-                            {"capture_speed", vdwgran::measured_capture_speed(p, 1e-3)},
-                            {"ns_per_particle_per_simulated_second", 1e9 * seconds / (0.02 * 382)}};
-      for (auto& [k, v] : row.items())
-        if (v.is_number_float() && !std::isfinite(v.get<double>())) v = nullptr;
-      std::printf("%s\n", row.dump().c_str());
+      try {
+        auto t0 = std::chrono::steady_clock::now();
+        const double balance = vdwgran::energy_balance_error(p, 0.02);
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        nlohmann::json row = {
+            {"law", law},
+            {"dt", dt},
+            {"pair_restitution", vdwgran::measured_pair_restitution(0.01, p)},
+            {"wall_restitution", vdwgran::measured_wall_restitution(0.01, p)},
+            {"balance_error", balance},
+            {"capture_speed", vdwgran::measured_capture_speed(p, 1e-3)},
+            {"ns_per_particle_per_simulated_second", 1e9 * seconds / (0.02 * 382)}};
+        for (auto& [k, v] : row.items())
+          if (v.is_number_float() && !std::isfinite(v.get<double>())) v = nullptr;
+        std::printf("%s\n", row.dump().c_str());
+      } catch (const vdwgran::InputError& e) {  // a dt the scene validation refuses
+        std::printf(
+            "%s\n",
+            nlohmann::json({{"law", law}, {"dt", dt}, {"refused", e.what()}}).dump().c_str());
+      }
       std::fflush(stdout);
     }
   }
