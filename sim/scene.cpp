@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -67,14 +68,29 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-std::string node_text(const toml::node& n) {
-  std::ostringstream os;
-  if (auto s = n.as_string()) {
-    os << '"' << s->get() << '"';
-  } else {
-    n.visit([&](auto&& v) { os << v; });
-  }
-  std::string t = os.str();
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+// A value as the user wrote it, short. Written here rather than by toml++'s formatter, which
+// converts log10 of a float below 1 to size_t (undefined behaviour, found by tests/fuzz).
+std::string node_text(const toml::node& n, int depth = 0) {
+  std::string t;
+  if (auto s = n.as_string()) t = '"' + s->get() + '"';
+  else if (auto i = n.as_integer()) t = std::to_string(i->get());
+  else if (auto f = n.as_floating_point()) t = format_double(f->get());
+  else if (auto b = n.as_boolean()) t = b->get() ? "true" : "false";
+  else if (auto a = n.as_array()) {
+    t = "[";
+    for (std::size_t k = 0; k < a->size() && k < 4; ++k)
+      t += (k ? ", " : "") + (depth < 3 ? node_text((*a)[k], depth + 1) : std::string("..."));
+    t += a->size() > 4 ? ", ...]" : "]";
+  } else if (n.is_table()) t = "a table";
+  else t = "a date or time";
   if (t.size() > 60) t = t.substr(0, 57) + "...";
   return t;
 }
@@ -182,14 +198,6 @@ class SceneReader {
   std::string source_;
 };
 
-std::string format_double(double v) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-
 // Range check that names the key: lo < v (or lo <= v when lo_closed), v < hi (or <=).
 struct Range {
   double lo, hi;
@@ -254,18 +262,73 @@ const char* to_string(ShiftScaleMode m) {
 }
 const char* to_string(InitMode m) { return m == InitMode::gas ? "gas" : "explicit"; }
 
+// Characters toml++ 3.3 must not see (found by tests/fuzz): control characters other than tab
+// (TOML forbids them), which trip its internal assertions, and non-ASCII characters, which can
+// reach an "unreachable" branch of its whitespace test (undefined behaviour) even from a
+// comment after a syntax error. No scene value may hold one (the only strings are ASCII
+// names), so they are refused, with the line and column, except in comments, where they are
+// replaced by '?' (same byte positions) before parsing.
+static std::string reject_unsafe_characters(std::string text, const std::string& what) {
+  long line = 1, column = 0;
+  enum { plain, comment, basic, literal, basic3, literal3 } mode = plain;
+  auto fail = [&](unsigned char c, const char* why) {
+    char code[8];
+    std::snprintf(code, sizeof code, "%02X", unsigned(c));
+    throw InputError(what + ": not valid TOML at line " + std::to_string(line) + ", column " + std::to_string(column) +
+                     ": byte 0x" + code + " " + why);
+  };
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const unsigned char c = static_cast<unsigned char>(text[k]);
+    ++column;
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) fail(c, "(a control character) is not allowed");
+    if (c >= 0x80) {
+      if (mode != comment) fail(c, "(non-ASCII) is allowed only in comments");
+      text[k] = '?';
+    }
+    auto triple = [&](char q) { return k + 2 < text.size() && text[k + 1] == q && text[k + 2] == q; };
+    switch (mode) {
+      case plain:
+        if (c == '#') mode = comment;
+        else if (c == '"') mode = triple('"') ? (k += 2, basic3) : basic;
+        else if (c == '\'') mode = triple('\'') ? (k += 2, literal3) : literal;
+        break;
+      case comment: break;
+      case basic:
+        if (c == '\\' && k + 1 < text.size() && text[k + 1] != '\n') ++k;
+        else if (c == '"') mode = plain;
+        break;
+      case literal:
+        if (c == '\'') mode = plain;
+        break;
+      case basic3:
+        if (c == '\\' && k + 1 < text.size()) ++k;
+        else if (c == '"' && triple('"')) k += 2, mode = plain;
+        break;
+      case literal3:
+        if (c == '\'' && triple('\'')) k += 2, mode = plain;
+        break;
+    }
+    if (c == '\n') {
+      ++line, column = 0;
+      if (mode == comment || mode == basic || mode == literal) mode = plain;  // single-line forms end
+    }
+  }
+  return text;
+}
+
 Scene parse_scene_text(const std::string& text, const std::string& source,
                        const std::vector<std::string>& overrides) {
+  const std::string safe = reject_unsafe_characters(text, "scene " + source);
   toml::table root;
   try {
-    root = toml::parse(std::string_view(text), std::string_view(source));
+    root = toml::parse(std::string_view(safe), std::string_view(source));
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << "scene " << source << ": not valid TOML at line " << e.source().begin.line << ", column "
        << e.source().begin.column << ": " << e.description();
     throw InputError(os.str());
   }
-  for (const auto& o : overrides) apply_override(root, source, o);
+  for (const auto& o : overrides) apply_override(root, source, reject_unsafe_characters(o, "--set " + o.substr(0, 40)));
 
   SceneReader r(root, source);
   r.reject_unknown_keys();
@@ -408,7 +471,7 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
     const double dt_verlet = 2.0 / std::sqrt(s.stiffness / (0.5 * mass));
     check("run.dt", s.dt, {0, t_c / 10, false, true},
           " s: the stability limit of velocity Verlet is 2/omega_0 = " + format_double(dt_verlet) +
-              " s for one pair, about half that in a dense packing, and a contact (t_c = " + format_double(t_c) +
+              " s for one pair, less in a dense packing (an FCC block blows up at 0.7 of it), and a contact (t_c = " + format_double(t_c) +
               " s) needs at least 10 steps");
     const double period = 1.0 / s.frequency;
     if (s.dt > period / 20)
