@@ -2,6 +2,7 @@
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -52,6 +53,46 @@ void add_run_command(CLI::App& app) {
   });
 }
 
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// CLI11 says "arguments were not expected"; name the nearest option of the subcommand given.
+std::string suggest_option(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* sub = &app;
+  std::vector<std::string> known;
+  for (int k = 1; k < argc; ++k)
+    for (const CLI::App* c : app.get_subcommands({}))
+      if (c->get_name() == argv[k]) sub = c;
+  for (const CLI::Option* o : sub->get_options({}))
+    for (const std::string& n : o->get_lnames()) known.push_back("--" + n);
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a.rfind("--", 0) != 0) continue;
+    const std::string name = a.substr(0, a.find('='));
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    std::string best;
+    std::size_t best_d = 1000;
+    for (const auto& c : known)
+      if (std::size_t d = edit_distance(name, c); d < best_d) best_d = d, best = c;
+    std::string line = "unknown option " + name + " for '" + sub->get_name() + "'";
+    if (best_d <= std::max<std::size_t>(2, name.size() / 3)) line += " (did you mean " + best + "?)";
+    return line;
+  }
+  return "";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +115,11 @@ int main(int argc, char** argv) {
       std::cout << app.help();
       return 2;
     }
+  } catch (const CLI::ExtrasError& e) {
+    const std::string hint = suggest_option(app, argc, argv);
+    if (hint.empty()) return app.exit(e) == 0 ? 0 : 2;
+    std::fprintf(stderr, "vdwgran: error: %s; see vdwgran --help\n", hint.c_str());
+    return 2;
   } catch (const CLI::ParseError& e) {
     int rc = app.exit(e);
     return rc == 0 ? 0 : 2;

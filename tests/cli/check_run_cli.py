@@ -2,7 +2,7 @@
 """Exit statuses and messages of `vdwgran run` (CONTRACT.md): 3 and the guard's message for a
 run that goes bad, with the last good checkpoint kept; 2 for a resume with another scene, for
 a fresh run into a run directory, for --resume with nothing to resume; 0 and 'already
-complete' for resuming a finished run.
+complete' for resuming a finished run; 2 and the nearest option for a mistyped option.
 
 usage: check_run_cli.py VDWGRAN SCRATCH_DIR
 """
@@ -78,6 +78,9 @@ def main():
     run(["run", str(small), "-o", rd, "-q", "--resume", "--set", "contact.restitution=0.8"], 2,
         "contact.restitution: 0.9 -> 0.8")
     run(["run", str(small), "-o", rd, "-q", "--resume", "--set", "run.steps=600"], 2, "run.steps: 300 -> 600")
+    # A mistyped option is named with the nearest one (run and analyze alike).
+    run(["run", str(small), "-o", rd, "--resme"], 2, "unknown option --resme", "did you mean --resume?")
+    run(["analyze", rd, "--rcc", "1.2"], 2, "unknown option --rcc", "did you mean --rc?")
     for f in failures:
         print("FAIL", f)
     print(f"{len(failures)} failures")
