@@ -473,6 +473,15 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
           " s: the stability limit of velocity Verlet is 2/omega_0 = " + format_double(dt_verlet) +
               " s for one pair, less in a dense packing (an FCC block blows up at 0.7 of it), and a contact (t_c = " + format_double(t_c) +
               " s) needs at least 10 steps");
+    // An explicit velocity that crosses a tenth of a diameter per step cannot be resolved by
+    // any contact (and one that crosses the box breaks the periodic wrap).
+    for (std::size_t i = 0; i < s.velocities.size(); ++i) {
+      const auto& v = s.velocities[i];
+      const double per_step = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * s.dt / s.diameter;
+      if (per_step > 0.1)
+        r.fail("init.velocities[" + std::to_string(i) + "]", "moves the particle " + format_double(per_step) +
+                                                                " d per step of run.dt: at most 0.1 d per step is resolved");
+    }
     const double period = 1.0 / s.frequency;
     if (s.dt > period / 20)
       r.fail("run.dt", "= " + format_double(s.dt) + " s does not resolve the drive: drive.frequency = " +

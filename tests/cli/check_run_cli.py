@@ -13,20 +13,20 @@ import sys
 
 import h5py
 
-NAN_SCENE = """[particles]
-diameter = 6.103515625e-05
-[box]
+# 1 m/s into the top wall: the wall spring cannot stop it.
+BAD_SCENE = """[box]
 size_d = [10.0, 10.0, 18.5]
 [vdw]
 model = "off"
 [init]
 mode = "explicit"
-positions_d = [[4.0, 5.0, 5.0], [6.0, 5.0, 5.0]]
-velocities = [[64.0, 0.0, 0.0], [-64.0, 0.0, 0.0]]
+positions_d = [[5.0, 5.0, 16.5], [5.0, 5.0, 10.0]]
+velocities = [[0.0, 0.0, 1.0], [0.0, 0.0, 0.0]]
 [run]
-dt = 9.5367431640625e-07
-steps = 50
-thermo_every = 1
+steps = 400
+thermo_every = 10
+checkpoint_every = 20
+snapshot_every = 20
 """
 
 SMALL = """[particles]
@@ -57,16 +57,17 @@ def main():
                 failures.append(f"{' '.join(args)}: output lacks '{f}': {text.strip()[:300]}")
         return text
 
-    bad = scratch / "nan.toml"
-    bad.write_text(NAN_SCENE)
-    run(["run", str(bad), "-o", str(scratch / "nan"), "-q"], 3,
-        "simulation stopped", "step 1 ", "particle 0", "not finite", "last good checkpoint is step 0")
-    with h5py.File(scratch / "nan" / "checkpoint.h5", "r") as f:
-        if int(f.attrs["step"]) != 0:
-            failures.append("the last good checkpoint is not step 0")
-    with h5py.File(scratch / "nan" / "traj.h5", "r") as f:
-        if list(f["particles/all/position/step"][()]) != [0]:
-            failures.append("traj.h5 of the stopped run does not hold exactly the good frame 0")
+    bad = scratch / "wall.toml"
+    bad.write_text(BAD_SCENE)
+    text = run(["run", str(bad), "-o", str(scratch / "wall"), "-q"], 3,
+               "simulation stopped", "particle 0 overlaps the top wall by", "last good checkpoint is step")
+    stopped = int(text.split("simulation stopped: step ")[1].split()[0]) if "stopped: step " in text else -1
+    with h5py.File(scratch / "wall" / "checkpoint.h5", "r") as f:
+        ck = int(f.attrs["step"])
+    with h5py.File(scratch / "wall" / "traj.h5", "r") as f:
+        frames = list(f["particles/all/position/step"][()])
+    if not (0 < ck < stopped) or frames[-1] >= stopped or frames[-1] < ck:
+        failures.append(f"stopped at {stopped}: checkpoint {ck}, frames {frames}: not the last good ones")
 
     small = scratch / "small.toml"
     small.write_text(SMALL)

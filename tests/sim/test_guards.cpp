@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 
@@ -32,14 +33,17 @@ std::string two(const std::string& p0, const std::string& p1, const std::string&
 }
 
 // Runs `toml` in a fresh directory; returns the SimulationError's message ("" if none).
-std::string run_until_stopped(const std::string& name, const std::string& toml, fs::path* out_dir = nullptr) {
+std::string run_until_stopped(const std::string& name, const std::string& toml, fs::path* out_dir = nullptr,
+                              const std::vector<std::array<double, 3>>& velocities = {}) {
   const fs::path dir = scratch(name);
   if (out_dir) *out_dir = dir;
   RunOptions o;
   o.directory = dir.string();
   o.progress = false;
+  Scene scene = test::scene(toml);
+  if (!velocities.empty()) scene.velocities = velocities;
   try {
-    run_in_directory(test::scene(toml), o);
+    run_in_directory(scene, o);
   } catch (const SimulationError& e) {
     return e.what();
   }
@@ -52,22 +56,24 @@ void expect_all(const std::string& msg, const std::vector<std::string>& fragment
 }
 
 // Exact binary fractions (d = 2^-14 m, dt = 2^-20 s, v = d/dt): both particles land on the
-// same point after one step, and the contact normal is 0/0.
+// same point after one step, and the contact normal is 0/0. The parser refuses a velocity of
+// a diameter per step, so the scene is given to the library directly.
 TEST(Guards, NotANumberNamesTheParticleAndQuantity) {
   fs::path dir;
   const std::string msg = run_until_stopped(
       "nan",
       "[particles]\ndiameter = 6.103515625e-05\n" +
-          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "64.0, 0.0, 0.0", "-64.0, 0.0, 0.0",
+          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
               "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
-      &dir);
+      &dir, {{64.0, 0.0, 0.0}, {-64.0, 0.0, 0.0}});
   expect_all(msg, {"step 1 ", "particle 0", "not finite", "run.dt", "last good checkpoint is step 0"});
   // The last good checkpoint is there, readable, and passes the guards.
-  const Scene scene = parse_scene_text(
+  Scene scene = parse_scene_text(
       "[particles]\ndiameter = 6.103515625e-05\n" +
-          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "64.0, 0.0, 0.0", "-64.0, 0.0, 0.0",
+          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
               "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
       "<test>");
+  scene.velocities = {{64.0, 0.0, 0.0}, {-64.0, 0.0, 0.0}};
   const Checkpoint c = read_checkpoint_file((dir / "checkpoint.h5").string());
   EXPECT_EQ(c.step(), 0);
   Simulation good = restore(c, scene, "ck");
@@ -101,8 +107,9 @@ TEST(Guards, LeavingThroughAWall) {
 
 TEST(Guards, MovingMoreThanABoxLengthInAStep) {
   const std::string msg = run_until_stopped(
-      "fast", two("4.0, 5.0, 5.0", "5.0, 5.0, 10.0", "1.0e4, 0.0, 0.0", "0.0, 0.0, 0.0",
-                  "[run]\nsteps = 10\nthermo_every = 1\n"));
+      "fast", two("4.0, 5.0, 5.0", "5.0, 5.0, 10.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
+                  "[run]\nsteps = 10\nthermo_every = 1\n"),
+      nullptr, {{1.0e4, 0.0, 0.0}, {0.0, 0.0, 0.0}});
   expect_all(msg, {"step 1 ", "particle 0 left the periodic box", "more than a box length"});
 }
 
