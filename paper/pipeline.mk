@@ -24,10 +24,15 @@ rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
 $(VDWGRAN):
 	$(MAKE) build
 
+ifneq ($(filter estimate,$(MAKECMDGOALS)),)
+# `make estimate SCALE=paper fig2`: the figure names only choose what to estimate.
+$(FIGURE_TARGETS) figures: estimate ; @:
+else
 $(FIGURE_TARGETS) figures: $(VDWGRAN)
 	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) \
 	  -o $(PIPE_DIR)/$@.mk $(if $(filter figures,$@),$(FIGURE_TARGETS),$@)
 	@$(MAKE) --no-print-directory -f $(PIPE_DIR)/$@.mk all
+endif
 
 check: $(VDWGRAN)
 	@$(PIPELINE) check --jobs $(CHECK_JOBS)
@@ -37,7 +42,7 @@ log:
 
 # Core-hours per figure at SCALE from N x steps x the median measured ns per particle-step.
 estimate: $(VDWGRAN)
-	@$(PIPELINE) estimate --scale $(SCALE) $(if $(NS),--ns $(NS))
+	@$(PIPELINE) estimate --scale $(SCALE) $(if $(NS),--ns $(NS)) $(filter $(FIGURE_TARGETS),$(MAKECMDGOALS))
 
 # Fig. 1 at the default scale (quick), recomputed: three state points, two at a time.
 demo: build

@@ -46,7 +46,7 @@ def estimate(a):
         ns = statistics.median(rates) if rates else 60.0
     seen, total = set(), 0.0
     print(f"SCALE={a.scale}, {ns:.1f} ns per particle-step on one core")
-    for figure in sweep.FIGURES:
+    for figure in a.figures or sweep.FIGURES:
         points = [p for pts in sweep.expand(a.paper, figure, a.scale, a.vdwgran).values()
                   for p in pts]
         cost = sum(p["N"] * p["steps"] * ns * 1e-9 for p in points)
@@ -55,4 +55,5 @@ def estimate(a):
         total += sum(p["N"] * p["steps"] * ns * 1e-9 for p in new)
         print(f"  {figure}: {len(points):3d} state points, {cost / 3600:10.2f} core-hours "
               f"({len(new)} not shared with an earlier figure)")
-    print(f"  all figures: {len(seen)} state points, {total / 3600:.2f} core-hours")
+    print(f"  {' + '.join(a.figures) if a.figures else 'all figures'}: {len(seen)} state points, "
+          f"{total / 3600:.2f} core-hours")
