@@ -37,7 +37,9 @@ void print_info(const InfoArgs& a) {
   std::printf("gamma pair / wall          %.6g / %.6g kg/s   (m_eff = m/2, m)\n", d.gamma_pair, d.gamma_wall);
   std::printf("contact time pair / wall   %.6g / %.6g s\n", d.contact_time_pair, d.contact_time_wall);
   std::printf("steps per contact          %.1f / %.1f   at dt = %g s\n", steps_pair, steps_wall, s.dt);
-  std::printf("dt stability limit         %.6g s   (2/omega_0)\n", d.dt_stability);
+  std::printf("dt limit                   %.6g s   (t_c/10, what run.dt may be; one pair alone is stable to 2/omega_0 = %.6g s,\n"
+              "                           a packing blows up below 0.7 of that)\n",
+              d.dt_limit, d.dt_stability);
   std::printf("vdW law                    %s\n", to_string(s.vdw_model));
   std::printf("H_shift                    %.6g J   (H_shift/H = %.6g, shift_scale %s)\n", d.hamaker_shift, d.shift_scale,
               s.shift_scale_mode == ShiftScaleMode::number ? "as given" : to_string(s.shift_scale_mode));

@@ -121,7 +121,7 @@ void NeighbourList::build_rows(const State& s) {
   for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
   list_.resize(offset_[n]);
   parallel_for(n, parallel, [&](std::size_t i) {
-    std::uint32_t* out = &list_[offset_[i]];
+    std::uint32_t* out = list_.data() + offset_[i];  // (list_ may be empty)
     for_partners(i, [&](std::uint32_t j) { *out++ = j; });
   });
 }

@@ -83,6 +83,7 @@ Derived derive(const Scene& s) {
   d.omega = 2.0 * M_PI * s.frequency;
   d.wall_peak_speed = d.omega * s.amplitude_d * s.diameter;
   d.dt_stability = 2.0 / std::sqrt(s.stiffness / d.m_eff_pair);
+  d.dt_limit = d.contact_time_pair / 10.0;
   d.filling_fraction = d.n_particles * M_PI / 6.0 / (s.size_d[0] * s.size_d[1] * s.size_d[2]);
 
   switch (s.shift_scale_mode) {
@@ -136,7 +137,8 @@ std::vector<std::pair<std::string, double>> Derived::table() const {
           {"escape_speed", escape_speed},
           {"omega", omega},
           {"wall_peak_speed", wall_peak_speed},
-          {"dt_stability", dt_stability}};
+          {"dt_stability", dt_stability},
+          {"dt_limit", dt_limit}};
 }
 
 }  // namespace vdwgran

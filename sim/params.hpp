@@ -26,7 +26,8 @@ struct Derived {
   double escape_speed;                    // m/s, relative speed that just escapes the well
   double omega;                           // 2 pi nu, rad/s
   double wall_peak_speed;                 // 2 pi nu A, m/s
-  double dt_stability;                    // 2 / omega_0, s
+  double dt_stability;                    // 2 / omega_0, s: one pair
+  double dt_limit;                        // t_c / 10, s: what the scene accepts (dense packings)
   double filling_fraction;                // from N and the box
 
   ContactLaw contact;

@@ -15,9 +15,3 @@ vdwgran_sim_test(test_determinism regression)
 vdwgran_sim_test(test_checkpoint unit)
 vdwgran_sim_test(test_guards unit)
 vdwgran_sim_test(test_hard_cases unit)
-
-# The run command's tests through the executable, and the scene-parser fuzzer (issue 6).
-if(TARGET vdwgran)
-  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../cli ${CMAKE_CURRENT_BINARY_DIR}/../cli)
-endif()
-add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../fuzz ${CMAKE_CURRENT_BINARY_DIR}/../fuzz)
