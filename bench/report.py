@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""`make bench`: runs bench_step (Google Benchmark, repetitions) and prints the issue-5 table.
+
+Medians over the repetitions; the 2-thread speed-up is the ratio of the medians measured in
+the same invocation. Targets: <= 11 ns (phi = 0.10) and <= 18 ns (phi = 0.20) per
+particle-step on one core, >= 1.8x on two threads. The peer (LAMMPS granular, same scene,
+this machine): 33 and 53 ns.
+"""
+import json
+import subprocess
+import sys
+
+PEER = {"DiluteGas010": 33.0, "DiluteGas020": 53.0}
+TARGET = {"DiluteGas010": 11.0, "DiluteGas020": 18.0}
+LABEL = {"DiluteGas010": "dilute gas phi=0.10", "DiluteGas020": "dilute gas phi=0.20",
+         "DensePlug020": "dense FCC plug phi=0.20"}
+
+
+def main():
+    exe, reps = sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "5"
+    out = subprocess.run([exe, f"--benchmark_repetitions={reps}", "--benchmark_format=json",
+                          "--benchmark_report_aggregates_only=false"],
+                         check=True, capture_output=True, text=True).stdout
+    runs = json.loads(out)["benchmarks"]
+    table = {}
+    for r in runs:
+        if r.get("run_type") != "iteration":
+            continue
+        name, threads = r["run_name"].split("/")[0].removeprefix("BM_"), int(r["run_name"].split("/")[1])
+        table.setdefault((name, threads), []).append(r)
+
+    def median(xs):
+        xs = sorted(xs)
+        return xs[len(xs) // 2] if len(xs) % 2 else 0.5 * (xs[len(xs) // 2 - 1] + xs[len(xs) // 2])
+
+    print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
+          f" {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s}")
+    for name in ["DiluteGas010", "DiluteGas020", "DensePlug020"]:
+        one, two = table.get((name, 1), []), table.get((name, 2), [])
+        if not one:
+            continue
+        ns1 = median([r["ns_per_particle_step"] for r in one])
+        ns2 = median([r["ns_per_particle_step"] for r in two]) if two else float("nan")
+        pick = lambda key: median([r[key] for r in one])
+        print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {ns1 / ns2:5.2f} "
+              f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} "
+              f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
+              f"{100 * pick('share_walls_integration'):8.0f}% {100 * pick('share_neighbours'):4.0f}%")
+    print(f"(medians of {reps} repetitions; output: none on steps that write nothing)")
+
+
+if __name__ == "__main__":
+    main()
