@@ -53,21 +53,6 @@ void add_run_command(CLI::App& app) {
   });
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // CLI11 says "arguments were not expected"; name the nearest option of the subcommand given.
 std::string suggest_option(const CLI::App& app, int argc, char** argv) {
   const CLI::App* sub = &app;
@@ -85,7 +70,7 @@ std::string suggest_option(const CLI::App& app, int argc, char** argv) {
     std::string best;
     std::size_t best_d = 1000;
     for (const auto& c : known)
-      if (std::size_t d = edit_distance(name, c); d < best_d) best_d = d, best = c;
+      if (std::size_t d = vdwgran::edit_distance(name, c); d < best_d) best_d = d, best = c;
     std::string line = "unknown option " + name + " for '" + sub->get_name() + "'";
     if (best_d <= std::max<std::size_t>(2, name.size() / 3)) line += " (did you mean " + best + "?)";
     return line;

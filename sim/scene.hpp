@@ -78,6 +78,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 Scene parse_scene_text(const std::string& text, const std::string& source,
                        const std::vector<std::string>& overrides = {});
 
+// Edit distance between two names (did-you-mean suggestions).
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
 const char* to_string(VdwModel m);
 const char* to_string(ShiftScaleMode m);
 const char* to_string(InitMode m);
