@@ -108,7 +108,8 @@ void Simulation::wrap_positions() {
     // more than a box length in one step, stops the run here rather than crashing there.
     if (!(x >= 0.0 && x < lx && y >= 0.0 && y < ly) || !std::isfinite(state_.z[i])) {
       std::ostringstream os;
-      os << "step " << state_.step << ": particle " << state_.id[i] << " left the periodic box: at (" << x << ", "
+      os << "step " << state_.step << " (t = " << time() << " s): particle " << state_.id[i]
+         << " left the periodic box: at (" << x << ", "
          << y << ", " << state_.z[i] << ") m after wrapping (not finite, or it moved more than a box length "
          << "in one step); the time step run.dt = " << scene_.dt << " s may be too large";
       throw SimulationError(os.str());
