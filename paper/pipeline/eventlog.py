@@ -44,6 +44,9 @@ def estimate(a):
         rates = [e["ns_per_particle_step"] for e in map(json.loads, filter(str.strip, lines))
                  if e.get("kind") == "run" and e.get("scale") == "quick"]
         ns = statistics.median(rates) if rates else 60.0
+    unknown = [f for f in a.figures if f not in sweep.FIGURES]
+    if unknown:
+        raise SystemExit(f"estimate: unknown figure {', '.join(unknown)}; one of {', '.join(sweep.FIGURES)}")
     seen, total = set(), 0.0
     print(f"SCALE={a.scale}, {ns:.1f} ns per particle-step on one core")
     for figure in a.figures or sweep.FIGURES:

@@ -45,7 +45,8 @@ def parser():
     e.add_argument("--scale", default="paper", choices=sweep.SCALES)
     e.add_argument("--ns", type=float, default=0.0,
                    help="ns per particle-step (default: the median of this data's run events)")
-    e.add_argument("figures", nargs="*", choices=sweep.FIGURES, help="default: all")
+    # (no choices=: argparse rejects an empty list against choices with nargs="*")
+    e.add_argument("figures", nargs="*", help="fig1 .. fig7; default: all")
     lg = sub.add_parser("log", help="print the event log")
     lg.add_argument("--last", type=int, default=0, help="only the last N events")
     return ap
