@@ -1,20 +1,13 @@
 #include "sim/probes.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "sim/simulation.hpp"
 
 namespace vdwgran {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  std::string s = os.str();
-  return s.find_first_of(".eEn") == std::string::npos ? s + ".0" : s;
-}
+std::string num(double v) { return toml_number(v); }
 
 constexpr double p_cutoff_d = 0.25;  // vdw.cutoff_d of the probes (the scene default)
 

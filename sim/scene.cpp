@@ -53,13 +53,7 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
-std::string format_double(double v) {
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
+std::string format_double(double v) { return toml_number(v); }
 
 // A value as the user wrote it, short. Written here rather than by toml++'s formatter, which
 // converts log10 of a float below 1 to size_t (undefined behaviour, found by tests/fuzz).
@@ -228,6 +222,14 @@ void apply_override(toml::table& root, const std::string& source, const std::str
 }
 
 }  // namespace
+
+std::string toml_number(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
 
 // Levenshtein distance, for the did-you-mean suggestions of the scene and the command line.
 std::size_t edit_distance(const std::string& a, const std::string& b) {

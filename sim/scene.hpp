@@ -78,6 +78,9 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
 Scene parse_scene_text(const std::string& text, const std::string& source,
                        const std::vector<std::string>& overrides = {});
 
+// A double as a TOML float: shortest round-trip digits, always with a '.' or an exponent.
+std::string toml_number(double v);
+
 // Edit distance between two names (did-you-mean suggestions).
 std::size_t edit_distance(const std::string& a, const std::string& b);
 
