@@ -68,8 +68,9 @@ def scale_note(spec, points):
 
 
 def footer(fig, spec, points):
-    fig.text(0.995, 0.003, scale_note(spec, points), ha="right", va="bottom", fontsize=6,
-             color="0.4")
+    import textwrap  # a narrow figure would cut one long line at its left edge
+    fig.text(0.995, 0.003, textwrap.fill(scale_note(spec, points), 90), ha="right", va="bottom",
+             fontsize=6, color="0.4", multialignment="right")
 
 
 def save(fig, spec):
