@@ -59,12 +59,7 @@ def _simulate(point, data_dir, vdwgran, launch, threads):
     for s in point["sets"]:
         cmd += ["--set", s]
     print(f"run      {describe(point)} (N = {point['N']}, {point['steps']} steps)", flush=True)
-    t0 = time.monotonic()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    seconds = time.monotonic() - t0
-    if proc.returncode != 0:
-        sys.exit(f"pipeline: {' '.join(map(shlex.quote, cmd))} failed (exit {proc.returncode}):"
-                 f"\n{proc.stderr.strip()}")
+    seconds = run_checked(cmd)
     ev = read_run_events(rd / "events.jsonl")
     start, end = ev.get("start", {}), ev.get("end", {})
     if start.get("scene_hash") != point["hash"]:
@@ -89,16 +84,21 @@ def _simulate(point, data_dir, vdwgran, launch, threads):
                  steps=done["steps"])
 
 
+def run_checked(cmd):
+    """Runs cmd; stops the pipeline with its stderr when it fails; returns the seconds taken."""
+    t0 = time.monotonic()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        sys.exit(f"pipeline: {' '.join(map(shlex.quote, cmd))} failed (exit {proc.returncode}):"
+                 f"\n{proc.stderr.strip()}")
+    return time.monotonic() - t0
+
+
 def analyze(point, data_dir, vdwgran):
     rd = run_dir(data_dir, point)
     cmd = [vdwgran, "analyze", str(rd), "-q"] + point["analyze_args"]
     print(f"analyze  {describe(point)}", flush=True)
-    t0 = time.monotonic()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    seconds = time.monotonic() - t0
-    if proc.returncode != 0:
-        sys.exit(f"pipeline: {' '.join(map(shlex.quote, cmd))} failed (exit {proc.returncode}):"
-                 f"\n{proc.stderr.strip()}")
+    seconds = run_checked(cmd)
     done = read_json(rd / "done.json")
     append_event(data_dir, "analyze", describe(point),
                  {"state_hash": done["state_hash"], "analyze_args": point["analyze_args"]},
