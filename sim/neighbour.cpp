@@ -164,6 +164,9 @@ void NeighbourList::build_reverse() {
   std::vector<std::uint32_t> fill(reverse_offset_.begin(), reverse_offset_.end() - 1);
   for (std::size_t e = 0; e < list_.size(); ++e)
     reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
+  owner_.resize(list_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) owner_[e] = std::uint32_t(i);
 }
 
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,

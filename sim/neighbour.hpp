@@ -46,6 +46,8 @@ class NeighbourList {
   const std::uint32_t* partners() const { return list_.data(); }
   const std::uint32_t* reverse_offsets() const { return reverse_offset_.data(); }
   const std::uint32_t* reverse_entries() const { return reverse_.data(); }
+  // The lower slot i of each entry (the row it sits in), for loops over entries.
+  const std::uint32_t* owners() const { return owner_.data(); }
   // The entries whose partner is j, for j's share of the pair forces.
   const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
   const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }
@@ -75,7 +77,7 @@ class NeighbourList {
   PeriodicBox box_;
   double reach_, skin_;
   std::vector<std::uint32_t> offset_, list_;
-  std::vector<std::uint32_t> reverse_offset_, reverse_;
+  std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;

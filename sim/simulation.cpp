@@ -38,7 +38,6 @@ Simulation::Simulation(const Scene& scene)
   wrap_positions();
   state_.permute(list_.spatial_order(state_));
   list_.build(state_);
-  pvx_ = state_.vx, pvy_ = state_.vy, pvz_ = state_.vz;
   evaluate(Pass::initial, true);
   initial_energy_ = mechanical_energy();
 }
@@ -53,7 +52,6 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
       list_(PeriodicBox{derived_.box[0], derived_.box[1]}, derived_.reach,
             scene.skin_d * scene.diameter),
       initial_energy_(initial_energy) {
-  for (auto* v : {&pvx_, &pvy_, &pvz_}) v->assign(state_.size(), 0.0);
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(time());
   list_.restore(list_reference, touching, list_builds);
@@ -80,7 +78,6 @@ void Simulation::step(bool with_energy) {
     wrap_positions();
     const std::vector<std::uint32_t> order = list_.spatial_order(state_);
     state_.permute(order);
-    for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
     list_.build(state_, &order);
     clock.lap(timers_.neighbours);
   }
@@ -120,38 +117,37 @@ void Simulation::wrap_positions() {
 // First half kick and drift; returns the largest squared displacement since the last
 // neighbour-list build.
 double Simulation::kick_drift() {
-  const std::size_t n = state_.size();
-  const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
-  const double *__restrict rx = list_.reference_x().data(), *__restrict ry = list_.reference_y().data(),
-                           *__restrict rz = list_.reference_z().data();
-  double *__restrict x = state_.x.data(), *__restrict y = state_.y.data(), *__restrict z = state_.z.data();
-  double *__restrict vx = state_.vx.data(), *__restrict vy = state_.vy.data(), *__restrict vz = state_.vz.data();
-  const double *__restrict fx = state_.fx.data(), *__restrict fy = state_.fy.data(),
-                           *__restrict fz = state_.fz.data();
-  double* __restrict pvx = pvx_.data(), * __restrict pvy = pvy_.data(), * __restrict pvz = pvz_.data();
-  const std::size_t nblocks = blocks_.size();
+  const std::size_t n = state_.size(), nblocks = blocks_.size();
   if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
-  double* const block_moved = block_moved_.data();
+  struct Arrays {
+    const double *rx, *ry, *rz, *fx, *fy, *fz;
+    double *x, *y, *z, *vx, *vy, *vz, *block_moved;
+  } const arrays{list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+                 state_.fx.data(), state_.fy.data(), state_.fz.data(),
+                 state_.x.data(), state_.y.data(), state_.z.data(),
+                 state_.vx.data(), state_.vy.data(), state_.vz.data(), block_moved_.data()};
+  const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
+    const Arrays a = arrays;  // local copies: the loop's stores cannot alias them
+    const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     double worst = 0;
-    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      vx[i] += half * fx[i];
-      vy[i] += half * fy[i];
-      vz[i] += half * fz[i];
-      pvx[i] = vx[i] + half * fx[i];
-      pvy[i] = vy[i] + half * fy[i];
-      pvz[i] = vz[i] + half * fz[i];
-      x[i] += dt * vx[i];  // not wrapped here: see wrap_positions
-      y[i] += dt * vy[i];
-      z[i] += dt * vz[i];
-      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+    // The max of non-negative numbers is exact in any order: vectorising it changes no bit.
+#pragma omp simd reduction(max : worst)
+    for (std::size_t i = begin; i < end; ++i) {
+      a.vx[i] += half * a.fx[i];
+      a.vy[i] += half * a.fy[i];
+      a.vz[i] += half * a.fz[i];
+      a.x[i] += dt * a.vx[i];  // not wrapped here: see wrap_positions
+      a.y[i] += dt * a.vy[i];
+      a.z[i] += dt * a.vz[i];
+      const double dx = a.x[i] - a.rx[i], dy = a.y[i] - a.ry[i], dz = a.z[i] - a.rz[i];
       const double moved = dx * dx + dy * dy + dz * dz;
       worst = moved > worst ? moved : worst;
     }
-    block_moved[b] = worst;
+    a.block_moved[b] = worst;
   });
   double worst = 0;
-  for (std::size_t b = 0; b < nblocks; ++b) worst = std::max(worst, block_moved[b]);
+  for (std::size_t b = 0; b < nblocks; ++b) worst = std::max(worst, block_moved_[b]);
   return worst;
 }
 
@@ -175,13 +171,17 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 }
 
 // The force evaluation, in two passes, each in parallel over fixed blocks of slots:
-//   pairs:     the one pair loop. For each listed pair (i < j): the contact law (h < 0) or the
-//              van der Waals law (h >= 0); the force on i is stored in the pair's entry and
-//              added to i's sum over its own entries.
-//   particles: each particle subtracts the forces of the entries that name it (in the list's
-//              fixed order), adds its walls and gravity, and takes its second half kick.
-// Each particle writes only its own slots and entries, and the losses, powers and counts are
-// summed per block in slot order: the bits do not depend on the thread count.
+//   pairs:     the one pair loop, over the list's entries (pairs i < j) of a block's rows: the
+//              contact law (h < 0) or the van der Waals law (h >= 0); the force on i is stored
+//              in the pair's entry.
+//   particles: each particle adds the forces of its own entries and subtracts those of the
+//              entries that name it (both in the list's fixed order), adds its walls and
+//              gravity, and takes its second half kick.
+// The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), formed
+// where they are used from the half-step velocities and the previous forces; the initial
+// evaluation uses v(0). Each particle writes only its own slots and entries, and the losses,
+// powers and counts are summed per block in slot and entry order: the bits do not depend on
+// the thread count.
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
@@ -193,81 +193,83 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const WallState w = walls_;
   const bool kick = pass == Pass::step;
   if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
-  // Raw pointers in locals: the compiler may then keep them in registers across the stores
-  // (a store through std::uint8_t* could otherwise alias anything).
-  std::uint8_t* const was =
-      list_.touching().data();  // per entry: in contact at the last evaluation
-  double* const pf = pair_force_.data();
-  const std::uint32_t* const first = list_.offsets();
-  const std::uint32_t* const partner = list_.partners();
-  const std::uint32_t* const rev_first = list_.reverse_offsets();
-  const std::uint32_t* const rev_entry = list_.reverse_entries();
-  const double *const x = state_.x.data(), *const y = state_.y.data(), *const z = state_.z.data();
-  const double *const pvx = pvx_.data(), *const pvy = pvy_.data(), *const pvz = pvz_.data();
-  double *const vx = state_.vx.data(), *const vy = state_.vy.data(), *const vz = state_.vz.data();
-  double *const fxs = state_.fx.data(), *const fys = state_.fy.data(),
-                *const fzs = state_.fz.data();
-  std::uint8_t* const wall_touching = state_.wall_touching.data();
-  BlockSums* const blocks = blocks_.data();
+  // Raw pointers, copied into locals in each block (a store through std::uint8_t* could
+  // otherwise alias anything, and the compiler would reload them after every such store).
+  struct Arrays {
+    std::uint8_t* was;  // per entry: in contact at the last evaluation
+    double* pf;         // per entry: the force on its lower slot
+    const std::uint32_t *first, *owner, *partner, *rev_first, *rev_entry;
+    const double *x, *y, *z;
+    double *vx, *vy, *vz, *fx, *fy, *fz;
+    std::uint8_t* wall_touching;
+    BlockSums* blocks;
+  } const arrays{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
+                 list_.partners(), list_.reverse_offsets(), list_.reverse_entries(),
+                 state_.x.data(), state_.y.data(), state_.z.data(),
+                 state_.vx.data(), state_.vy.data(), state_.vz.data(),
+                 state_.fx.data(), state_.fy.data(), state_.fz.data(),
+                 state_.wall_touching.data(), blocks_.data()};
   PhaseClock clock;
 
   const bool parallel = n >= kParallelMin;
   parallel_for(nblocks, parallel, [&](std::size_t b) {
+    const Arrays a = arrays;
     BlockSums sums;
-    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      const double xi = x[i], yi = y[i], zi = z[i];
-      const double vxi = pvx[i], vyi = pvy[i], vzi = pvz[i];
-      double fx = 0, fy = 0, fz = 0;  // i's own entries; the particle pass adds the reverse ones
-      for (std::size_t k = first[i]; k < first[i + 1]; ++k) {  // k: the entry of pair (i, j)
-        const std::uint32_t j = partner[k];
-        const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
-        const double dy = PeriodicBox::wrap_delta(y[j] - yi, ly);
-        const double dz = z[j] - zi;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 >= reach2) {  // listed (within reach + skin) but beyond the interaction range
-          was[k] = 0;
-          pf[3 * k] = pf[3 * k + 1] = pf[3 * k + 2] = 0.0;
-          continue;
-        }
-        const double r = std::sqrt(r2), inv = 1.0 / r;
-        const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
-        const bool touch = h < 0.0;
-        const double vn = (pvx[j] - vxi) * nx + (pvy[j] - vyi) * ny + (pvz[j] - vzi) * nz;
-        const ForceEnergy c = contact.eval(-h, vn);
-        const ForceEnergy v = vdw.eval(h);
-        // Selects, not branches: contact or not is random from one entry to the next.
-        const double f = touch ? c.force : v.force;
-        sums.pair_loss += touch ? contact.dissipation_rate(vn) : 0.0;
-        sums.new_contacts += std::uint64_t(touch & !was[k]);
-        was[k] = touch;
-        if constexpr (kEnergy) {
-          sums.contact_energy += touch ? c.energy : 0.0;
-          sums.vdw_energy += v.energy;
-          sums.contacts += std::uint64_t(touch);
-          sums.max_overlap = std::max(sums.max_overlap, -h);
-        }
-        pf[3 * k] = f * nx;
-        pf[3 * k + 1] = f * ny;
-        pf[3 * k + 2] = f * nz;
-        fx += pf[3 * k], fy += pf[3 * k + 1], fz += pf[3 * k + 2];
+    const std::size_t end = a.first[std::min(n, (b + 1) * kSumBlock)];
+    for (std::size_t k = a.first[b * kSumBlock]; k < end; ++k) {  // k: the entry of pair (i, j)
+      const std::uint32_t i = a.owner[k], j = a.partner[k];
+      const double dx = PeriodicBox::wrap_delta(a.x[j] - a.x[i], lx);
+      const double dy = PeriodicBox::wrap_delta(a.y[j] - a.y[i], ly);
+      const double dz = a.z[j] - a.z[i];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= reach2) {  // listed (within reach + skin) but beyond the interaction range
+        a.was[k] = 0;
+        a.pf[3 * k] = a.pf[3 * k + 1] = a.pf[3 * k + 2] = 0.0;
+        continue;
       }
-      fxs[i] = fx, fys[i] = fy, fzs[i] = fz;
+      const double r = std::sqrt(r2), inv = 1.0 / r;
+      const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
+      const bool touch = h < 0.0;
+      const double dvx = kick ? (a.vx[j] + half * a.fx[j]) - (a.vx[i] + half * a.fx[i]) : a.vx[j] - a.vx[i];
+      const double dvy = kick ? (a.vy[j] + half * a.fy[j]) - (a.vy[i] + half * a.fy[i]) : a.vy[j] - a.vy[i];
+      const double dvz = kick ? (a.vz[j] + half * a.fz[j]) - (a.vz[i] + half * a.fz[i]) : a.vz[j] - a.vz[i];
+      const double vn = dvx * nx + dvy * ny + dvz * nz;
+      const ForceEnergy c = contact.eval(-h, vn);
+      const ForceEnergy v = vdw.eval(h);
+      // Selects, not branches: contact or not is random from one entry to the next.
+      const double f = touch ? c.force : v.force;
+      sums.pair_loss += touch ? contact.dissipation_rate(vn) : 0.0;
+      sums.new_contacts += std::uint64_t(touch & !a.was[k]);
+      a.was[k] = touch;
+      if constexpr (kEnergy) {
+        sums.contact_energy += touch ? c.energy : 0.0;
+        sums.vdw_energy += v.energy;
+        sums.contacts += std::uint64_t(touch);
+        sums.max_overlap = std::max(sums.max_overlap, -h);
+      }
+      a.pf[3 * k] = f * nx;
+      a.pf[3 * k + 1] = f * ny;
+      a.pf[3 * k + 2] = f * nz;
     }
-    blocks[b] = sums;
+    a.blocks[b] = sums;
   });
   clock.lap(timers_.pairs);
 
   parallel_for(nblocks, parallel, [&](std::size_t b) {
-    BlockSums sums = blocks[b];
-    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      double fx = fxs[i], fy = fys[i], fz = fzs[i];
-      for (std::size_t r = rev_first[i]; r < rev_first[i + 1]; ++r) {
-        const std::size_t k = rev_entry[r];
-        fx -= pf[3 * k], fy -= pf[3 * k + 1], fz -= pf[3 * k + 2];
+    const Arrays a = arrays;
+    BlockSums sums = a.blocks[b];
+    const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
+    for (std::size_t i = begin; i < end; ++i) {
+      double fx = 0, fy = 0, fz = 0;
+      for (std::size_t k = a.first[i]; k < a.first[i + 1]; ++k)
+        fx += a.pf[3 * k], fy += a.pf[3 * k + 1], fz += a.pf[3 * k + 2];
+      for (std::size_t r = a.rev_first[i]; r < a.rev_first[i + 1]; ++r) {
+        const std::size_t k = a.rev_entry[r];
+        fx -= a.pf[3 * k], fy -= a.pf[3 * k + 1], fz -= a.pf[3 * k + 2];
       }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-      const double zi = z[i], vzi = pvz[i];
+      const double zi = a.z[i], vzi = kick ? a.vz[i] + half * a.fz[i] : a.vz[i];
       double f_wall = 0;
       std::uint8_t wall_now = 0;
       if (zi < w.z_bottom + wall.radius || zi > w.z_top - wall.radius) {
@@ -288,18 +290,18 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         }
         sums.wall_power += f_wall * w.velocity;
       }
-      sums.new_wall_contacts += std::uint64_t((wall_now & ~wall_touching[i] & 1) != 0) +
-                                std::uint64_t((wall_now & ~wall_touching[i] & 2) != 0);
-      wall_touching[i] = wall_now;
+      sums.new_wall_contacts += std::uint64_t((wall_now & ~a.wall_touching[i] & 1) != 0) +
+                                std::uint64_t((wall_now & ~a.wall_touching[i] & 2) != 0);
+      a.wall_touching[i] = wall_now;
       fz += f_wall - weight;
-      fxs[i] = fx, fys[i] = fy, fzs[i] = fz;
+      a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
       if (kick) {
-        vx[i] += half * fx;
-        vy[i] += half * fy;
-        vz[i] += half * fz;
+        a.vx[i] += half * fx;
+        a.vy[i] += half * fy;
+        a.vz[i] += half * fz;
       }
     }
-    blocks[b] = sums;
+    a.blocks[b] = sums;
   });
   clock.lap(timers_.particles);
 }

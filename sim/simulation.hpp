@@ -85,9 +85,8 @@ class Simulation {
   WallState walls_{};
   double initial_energy_ = 0;
   bool energies_current_ = false;
-  // Scratch: predicted velocities for the dashpots; the force on the lower slot of each
-  // listed pair (x, y, z per entry); the block sums of the last evaluation, and their totals.
-  std::vector<double> pvx_, pvy_, pvz_;
+  // Scratch: the force on the lower slot of each listed pair (x, y, z per entry); the block
+  // sums of the last evaluation, and their totals.
   std::vector<double> pair_force_;
   std::vector<BlockSums> blocks_;
   std::vector<double> block_moved_;  // largest squared displacement per block
