@@ -81,48 +81,63 @@ std::vector<std::uint32_t> NeighbourList::spatial_order(const State& s) const {
   return sort_into_cells(s, grid(s), start);
 }
 
-// Two passes over the same cells: count each row, then fill it at its offset.
+// One pass: each block of rows is filled into its own buffer (the rows' lengths are not known
+// in advance), then the buffers are concatenated in block order.
 void NeighbourList::build_rows(const State& s) {
   const std::size_t n = s.size();
   const double rc2 = (reach_ + skin_) * (reach_ + skin_);
   const Grid g = grid(s);
   std::vector<std::uint32_t> start;
   const std::vector<std::uint32_t> members = sort_into_cells(s, g, start);
+  const double *const x = s.x.data(), *const y = s.y.data(), *const z = s.z.data();
+  const double lx = box_.lx, ly = box_.ly;
 
-  // Visits the partners j > i of i within reach + skin, in a fixed order.
-  auto for_partners = [&](std::size_t i, auto&& visit) {
+  // Appends the partners j > i of i within reach + skin to `out`, in a fixed order: cells by
+  // z, y, x offset, members of a cell by slot. A cell's members are in increasing slot order
+  // (the counting sort is stable), so a cell whose last member is <= i is skipped whole and
+  // the scan of the others starts at the first member > i.
+  auto append_partners = [&](std::uint32_t i, std::vector<std::uint32_t>& out) {
     int cx, cy, cz;
-    g.cell_of(s.x[i], s.y[i], s.z[i], cx, cy, cz);
+    g.cell_of(x[i], y[i], z[i], cx, cy, cz);
     int ox[3], oy[3], oz[3];
     const int nx = neighbour_cells(cx, g.ncx, true, ox), ny = neighbour_cells(cy, g.ncy, true, oy);
     const int nz = neighbour_cells(cz, g.ncz, false, oz);
+    const double xi = x[i], yi = y[i], zi = z[i];
     for (int a = 0; a < nz; ++a)
       for (int b = 0; b < ny; ++b)
         for (int c = 0; c < nx; ++c) {
           const std::uint32_t cc = g.index(ox[c], oy[b], oz[a]);
-          for (std::uint32_t m = start[cc]; m < start[cc + 1]; ++m) {
-            const std::uint32_t j = members[m];
-            if (j <= i) continue;  // half list: the pair belongs to its lower slot
-            const double dx = PeriodicBox::wrap_delta(s.x[j] - s.x[i], box_.lx);
-            const double dy = PeriodicBox::wrap_delta(s.y[j] - s.y[i], box_.ly);
-            const double dz = s.z[j] - s.z[i];
-            if (dx * dx + dy * dy + dz * dz < rc2) visit(j);
+          const std::uint32_t* lo = members.data() + start[cc];
+          const std::uint32_t* const hi = members.data() + start[cc + 1];
+          if (lo == hi || hi[-1] <= i) continue;  // half list: the pair belongs to its lower slot
+          lo = std::upper_bound(lo, hi, i);
+          for (; lo != hi; ++lo) {
+            const std::uint32_t j = *lo;
+            const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
+            const double dy = PeriodicBox::wrap_delta(y[j] - yi, ly);
+            const double dz = z[j] - zi;
+            if (dx * dx + dy * dy + dz * dz < rc2) out.push_back(j);
           }
         }
   };
 
+  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
+  std::vector<std::vector<std::uint32_t>> rows(nblocks);
   offset_.assign(n + 1, 0);
   const bool parallel = n >= kParallelMin;
-  parallel_for(n, parallel, [&](std::size_t i) {
-    std::uint32_t k = 0;
-    for_partners(i, [&](std::uint32_t) { ++k; });
-    offset_[i + 1] = k;
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
+    std::vector<std::uint32_t>& out = rows[b];
+    out.reserve(8 * kSumBlock);
+    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
+      const std::size_t before = out.size();
+      append_partners(std::uint32_t(i), out);
+      offset_[i + 1] = std::uint32_t(out.size() - before);
+    }
   });
   for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
   list_.resize(offset_[n]);
-  parallel_for(n, parallel, [&](std::size_t i) {
-    std::uint32_t* out = list_.data() + offset_[i];  // (list_ may be empty)
-    for_partners(i, [&](std::uint32_t j) { *out++ = j; });
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
+    std::copy(rows[b].begin(), rows[b].end(), list_.begin() + offset_[b * kSumBlock]);
   });
 }
 
@@ -165,8 +180,17 @@ void NeighbourList::build_reverse() {
   for (std::size_t e = 0; e < list_.size(); ++e)
     reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
   owner_.resize(list_.size());
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) owner_[e] = std::uint32_t(i);
+  incidence_offset_.assign(n + 1, 0);
+  incidence_.resize(2 * list_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* out = incidence_.data() + offset_[i] + reverse_offset_[i];
+    for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
+      owner_[e] = std::uint32_t(i);
+      *out++ = std::uint32_t(e);
+    }
+    for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r) *out++ = reverse_[r] | kReverse;
+    incidence_offset_[i + 1] = offset_[i + 1] + reverse_offset_[i + 1];
+  }
 }
 
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,

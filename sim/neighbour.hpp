@@ -44,8 +44,12 @@ class NeighbourList {
   // The raw rows, for the hot loops (pointers held in locals cannot be aliased by stores).
   const std::uint32_t* offsets() const { return offset_.data(); }
   const std::uint32_t* partners() const { return list_.data(); }
-  const std::uint32_t* reverse_offsets() const { return reverse_offset_.data(); }
-  const std::uint32_t* reverse_entries() const { return reverse_.data(); }
+  // Every entry that concerns i, in force-summation order: its own entries (i is the lower
+  // slot), then the reverse ones (i is the partner) with kReverse set: [incidence_offsets()[i],
+  // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two.
+  static constexpr std::uint32_t kReverse = 0x80000000u;
+  const std::uint32_t* incidence_offsets() const { return incidence_offset_.data(); }
+  const std::uint32_t* incidences() const { return incidence_.data(); }
   // The lower slot i of each entry (the row it sits in), for loops over entries.
   const std::uint32_t* owners() const { return owner_.data(); }
   // The entries whose partner is j, for j's share of the pair forces.
@@ -78,6 +82,7 @@ class NeighbourList {
   double reach_, skin_;
   std::vector<std::uint32_t> offset_, list_;
   std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
+  std::vector<std::uint32_t> incidence_offset_, incidence_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;

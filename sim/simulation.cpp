@@ -198,13 +198,13 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   struct Arrays {
     std::uint8_t* was;  // per entry: in contact at the last evaluation
     double* pf;         // per entry: the force on its lower slot
-    const std::uint32_t *first, *owner, *partner, *rev_first, *rev_entry;
+    const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
     const double *x, *y, *z;
     double *vx, *vy, *vz, *fx, *fy, *fz;
     std::uint8_t* wall_touching;
     BlockSums* blocks;
   } const arrays{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
-                 list_.partners(), list_.reverse_offsets(), list_.reverse_entries(),
+                 list_.partners(), list_.incidence_offsets(), list_.incidences(),
                  state_.x.data(), state_.y.data(), state_.z.data(),
                  state_.vx.data(), state_.vy.data(), state_.vz.data(),
                  state_.fx.data(), state_.fy.data(), state_.fz.data(),
@@ -261,11 +261,12 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
       double fx = 0, fy = 0, fz = 0;
-      for (std::size_t k = a.first[i]; k < a.first[i + 1]; ++k)
-        fx += a.pf[3 * k], fy += a.pf[3 * k + 1], fz += a.pf[3 * k + 2];
-      for (std::size_t r = a.rev_first[i]; r < a.rev_first[i + 1]; ++r) {
-        const std::size_t k = a.rev_entry[r];
-        fx -= a.pf[3 * k], fy -= a.pf[3 * k + 1], fz -= a.pf[3 * k + 2];
+      for (std::size_t r = a.inc_first[i]; r < a.inc_first[i + 1]; ++r) {
+        // +pf for i's own entries, -pf for those naming i: x + (-1 * p) is x - p exactly.
+        const std::uint32_t e = a.inc[r];
+        const std::size_t k = e & ~NeighbourList::kReverse;
+        const double sign = e & NeighbourList::kReverse ? -1.0 : 1.0;
+        fx += sign * a.pf[3 * k], fy += sign * a.pf[3 * k + 1], fz += sign * a.pf[3 * k + 2];
       }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
