@@ -48,10 +48,12 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
 void BM_DiluteGas010(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
+void BM_AmorphousPlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02)); }
 
 BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AmorphousPlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

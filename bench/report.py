@@ -13,7 +13,7 @@ import sys
 PEER = {"DiluteGas010": 33.0, "DiluteGas020": 53.0}
 TARGET = {"DiluteGas010": 11.0, "DiluteGas020": 18.0}
 LABEL = {"DiluteGas010": "dilute gas phi=0.10", "DiluteGas020": "dilute gas phi=0.20",
-         "DensePlug020": "dense FCC plug phi=0.20"}
+         "DensePlug020": "dense FCC plug phi=0.20", "AmorphousPlug020": "amorphous plug phi=0.20"}
 
 
 def main():
@@ -35,7 +35,7 @@ def main():
 
     print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
           f" {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s}")
-    for name in ["DiluteGas010", "DiluteGas020", "DensePlug020"]:
+    for name in LABEL:
         one, two = table.get((name, 1), []), table.get((name, 2), [])
         if not one:
             continue

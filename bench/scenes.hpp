@@ -19,7 +19,10 @@ inline Scene dilute_gas(double phi, long steps = 1000) {
 // The paper's box with N = round(phi * 113063.7): a slightly compressed FCC block (nearest
 // neighbours at 0.999 d, so every particle touches its 12 neighbours) spanning y and z
 // holds `solid` of the particles; the rest is a gas placed on a coarse lattice outside it.
-inline Scene dense_plug(double phi, double solid = 0.8) {
+// With `jitter` > 0 each block particle is displaced by up to +-jitter d along each axis
+// (a fixed pseudo-random pattern): a disordered plug in which about half the listed pairs touch,
+// at random, as in the amorphous clusters of the quick-scale runs.
+inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
   const double lx = 160, ly = 20, lz = 18.5, a = 0.999 * std::sqrt(2.0);  // cubic FCC cell
   const long n = std::lround(phi * lx * ly * lz * 6 / M_PI);
   const long n_solid = std::lround(solid * double(n));
@@ -34,6 +37,10 @@ inline Scene dense_plug(double phi, double solid = 0.8) {
         for (const auto& b : basis) {
           if (placed == n_solid) break;
           double x = 1.0 + (cx + b[0]) * a, y = (iy + b[1]) * a * (ly / (cy * a)), z = 0.75 + (iz + b[2]) * a;
+          auto shake = [&](int axis) {  // in [-jitter, jitter): golden-ratio sequence
+            return jitter * (2.0 * std::fmod(0.6180339887 * double(3 * placed + axis + 1), 1.0) - 1.0);
+          };
+          x += shake(0), y = std::fmod(y + shake(1) + ly, ly), z += shake(2);
           pos << (placed ? ",\n" : "") << "[" << x << ", " << y << ", " << z << "]";
           x_end = std::max(x_end, x);
           ++placed;

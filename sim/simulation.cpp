@@ -185,17 +185,11 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  const double d = derived_.diameter, reach2 = derived_.reach * derived_.reach;
-  const double lx = derived_.box[0], ly = derived_.box[1];
-  const double half = 0.5 * scene_.dt / derived_.mass, weight = derived_.mass * scene_.gravity;
-  const ContactLaw contact = derived_.contact;
-  const WallLaw wall = derived_.wall;
-  const WallState w = walls_;
-  const bool kick = pass == Pass::step;
   if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
-  // Raw pointers, copied into locals in each block (a store through std::uint8_t* could
-  // otherwise alias anything, and the compiler would reload them after every such store).
-  struct Arrays {
+  // Everything the loops read, copied into a local in each block: a store through
+  // std::uint8_t* could otherwise alias anything, and the compiler would reload every pointer
+  // and constant after each such store.
+  struct Inputs {
     std::uint8_t* was;  // per entry: in contact at the last evaluation
     double* pf;         // per entry: the force on its lower slot
     const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
@@ -203,42 +197,54 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     double *vx, *vy, *vz, *fx, *fy, *fz;
     std::uint8_t* wall_touching;
     BlockSums* blocks;
-  } const arrays{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
+    Vdw vdw;
+    ContactLaw contact;
+    WallLaw wall;
+    WallState w;
+    double d, reach2, lx, ly;
+    double half;    // dt / 2m: the second half kick, and the dashpots' predictor
+    double weight;  // m g
+    bool kick;      // a step (not the initial evaluation): kick, and predict the velocities
+  } const inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
                  list_.partners(), list_.incidence_offsets(), list_.incidences(),
                  state_.x.data(), state_.y.data(), state_.z.data(),
                  state_.vx.data(), state_.vy.data(), state_.vz.data(),
                  state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                 state_.wall_touching.data(), blocks_.data()};
+                 state_.wall_touching.data(), blocks_.data(),
+                 vdw, derived_.contact, derived_.wall, walls_,
+                 derived_.diameter, derived_.reach * derived_.reach, derived_.box[0], derived_.box[1],
+                 0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
+                 pass == Pass::step};
   PhaseClock clock;
 
   const bool parallel = n >= kParallelMin;
   parallel_for(nblocks, parallel, [&](std::size_t b) {
-    const Arrays a = arrays;
+    const Inputs a = inputs;
     BlockSums sums;
     const std::size_t end = a.first[std::min(n, (b + 1) * kSumBlock)];
     for (std::size_t k = a.first[b * kSumBlock]; k < end; ++k) {  // k: the entry of pair (i, j)
       const std::uint32_t i = a.owner[k], j = a.partner[k];
-      const double dx = PeriodicBox::wrap_delta(a.x[j] - a.x[i], lx);
-      const double dy = PeriodicBox::wrap_delta(a.y[j] - a.y[i], ly);
+      const double dx = PeriodicBox::wrap_delta(a.x[j] - a.x[i], a.lx);
+      const double dy = PeriodicBox::wrap_delta(a.y[j] - a.y[i], a.ly);
       const double dz = a.z[j] - a.z[i];
       const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= reach2) {  // listed (within reach + skin) but beyond the interaction range
+      if (r2 >= a.reach2) {  // listed (within reach + skin) but beyond the interaction range
         a.was[k] = 0;
         a.pf[3 * k] = a.pf[3 * k + 1] = a.pf[3 * k + 2] = 0.0;
         continue;
       }
       const double r = std::sqrt(r2), inv = 1.0 / r;
-      const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - d;
+      const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
       const bool touch = h < 0.0;
-      const double dvx = kick ? (a.vx[j] + half * a.fx[j]) - (a.vx[i] + half * a.fx[i]) : a.vx[j] - a.vx[i];
-      const double dvy = kick ? (a.vy[j] + half * a.fy[j]) - (a.vy[i] + half * a.fy[i]) : a.vy[j] - a.vy[i];
-      const double dvz = kick ? (a.vz[j] + half * a.fz[j]) - (a.vz[i] + half * a.fz[i]) : a.vz[j] - a.vz[i];
+      const double dvx = a.kick ? (a.vx[j] + a.half * a.fx[j]) - (a.vx[i] + a.half * a.fx[i]) : a.vx[j] - a.vx[i];
+      const double dvy = a.kick ? (a.vy[j] + a.half * a.fy[j]) - (a.vy[i] + a.half * a.fy[i]) : a.vy[j] - a.vy[i];
+      const double dvz = a.kick ? (a.vz[j] + a.half * a.fz[j]) - (a.vz[i] + a.half * a.fz[i]) : a.vz[j] - a.vz[i];
       const double vn = dvx * nx + dvy * ny + dvz * nz;
-      const ForceEnergy c = contact.eval(-h, vn);
-      const ForceEnergy v = vdw.eval(h);
+      const ForceEnergy c = a.contact.eval(-h, vn);
+      const ForceEnergy v = a.vdw.eval(h);
       // Selects, not branches: contact or not is random from one entry to the next.
       const double f = touch ? c.force : v.force;
-      sums.pair_loss += touch ? contact.dissipation_rate(vn) : 0.0;
+      sums.pair_loss += touch ? a.contact.dissipation_rate(vn) : 0.0;
       sums.new_contacts += std::uint64_t(touch & !a.was[k]);
       a.was[k] = touch;
       if constexpr (kEnergy) {
@@ -256,7 +262,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   clock.lap(timers_.pairs);
 
   parallel_for(nblocks, parallel, [&](std::size_t b) {
-    const Arrays a = arrays;
+    const Inputs a = inputs;
     BlockSums sums = a.blocks[b];
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
@@ -270,36 +276,36 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-      const double zi = a.z[i], vzi = kick ? a.vz[i] + half * a.fz[i] : a.vz[i];
+      const double zi = a.z[i], vzi = a.kick ? a.vz[i] + a.half * a.fz[i] : a.vz[i];
       double f_wall = 0;
       std::uint8_t wall_now = 0;
-      if (zi < w.z_bottom + wall.radius || zi > w.z_top - wall.radius) {
-        const double slip = vzi - w.velocity;
-        if (zi < w.z_bottom + wall.radius) {
-          const ForceEnergy bottom = wall.eval(zi, w.z_bottom, +1.0, slip);
+      if (zi < a.w.z_bottom + a.wall.radius || zi > a.w.z_top - a.wall.radius) {
+        const double slip = vzi - a.w.velocity;
+        if (zi < a.w.z_bottom + a.wall.radius) {
+          const ForceEnergy bottom = a.wall.eval(zi, a.w.z_bottom, +1.0, slip);
           f_wall += bottom.force;
           if constexpr (kEnergy) sums.contact_energy += bottom.energy;
-          sums.wall_loss += wall.gamma * slip * slip;
+          sums.wall_loss += a.wall.gamma * slip * slip;
           wall_now |= 1;
         }
-        if (zi > w.z_top - wall.radius) {
-          const ForceEnergy top = wall.eval(zi, w.z_top, -1.0, slip);
+        if (zi > a.w.z_top - a.wall.radius) {
+          const ForceEnergy top = a.wall.eval(zi, a.w.z_top, -1.0, slip);
           f_wall += top.force;
           if constexpr (kEnergy) sums.contact_energy += top.energy;
-          sums.wall_loss += wall.gamma * slip * slip;
+          sums.wall_loss += a.wall.gamma * slip * slip;
           wall_now |= 2;
         }
-        sums.wall_power += f_wall * w.velocity;
+        sums.wall_power += f_wall * a.w.velocity;
       }
       sums.new_wall_contacts += std::uint64_t((wall_now & ~a.wall_touching[i] & 1) != 0) +
                                 std::uint64_t((wall_now & ~a.wall_touching[i] & 2) != 0);
       a.wall_touching[i] = wall_now;
-      fz += f_wall - weight;
+      fz += f_wall - a.weight;
       a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
-      if (kick) {
-        a.vx[i] += half * fx;
-        a.vy[i] += half * fy;
-        a.vz[i] += half * fz;
+      if (a.kick) {
+        a.vx[i] += a.half * fx;
+        a.vy[i] += a.half * fy;
+        a.vz[i] += a.half * fz;
       }
     }
     a.blocks[b] = sums;
