@@ -61,8 +61,9 @@ def scale_note(spec, points):
     box = " x ".join(f"{v:g}" for v in s["box_d"])
     steps = points[0].result["run"]["steps"]
     shift = points[0].summary["parameters"].get("shift_scale")
-    note = (f"SCALE={spec['scale']}: box {box} d, {steps:.3g} steps "
-            f"({steps * 1e-6:g} s), H_shift/H = {shift:.4g}")
+    dt = points[0].summary["parameters"]["dt"]
+    note = (f"SCALE={spec['scale']}: box {box} d, {steps:.3g} steps of {dt:g} s "
+            f"({steps * dt:g} s), H_shift/H = {shift:.4g}")
     commits = sorted({str(p.result["run"]["simulator"]["commit"])[:10] for p in points})
     return note + f", simulator {', '.join(commits)}"
 

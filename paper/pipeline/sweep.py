@@ -68,20 +68,25 @@ def parse_hshift(text):
     return out
 
 
-def scale_axes(sweep, scale):
-    """The sweep axes at this scale: a scale may pick a subset of each axis, never new values."""
+def scale_axes(sweep, scale, table="axes"):
+    """The sweep axes at this scale: a scale may pick a subset of each axis, never new values.
+
+    table = "hshift_axes": the subset for the H_shift variants (HSHIFT=...), when the sweep
+    gives one (a coarser grid: each reading is a whole sweep); else the scale's own subset.
+    """
     full = sweep.get("axes", {})
     if not full:
         raise SweepError(f"{sweep['dir']}/sweep.toml: [axes] is empty")
-    subset = sweep.get("scales", {}).get(scale, {}).get("axes", {})
+    at_scale = sweep.get("scales", {}).get(scale, {})
+    subset = at_scale.get(table, at_scale.get("axes", {}))
     axes = dict(full)
     for key, values in subset.items():
         if key not in full:
-            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.axes.{key} "
+            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.{table}.{key} "
                              f"is not a sweep axis")
         extra = [v for v in values if v not in full[key]]
         if extra:
-            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.axes.{key} has "
+            raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.{table}.{key} has "
                              f"{extra}, not in axes.{key}: a scale never changes the physics")
         axes[key] = values
     return axes
@@ -120,10 +125,12 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
             f"run.steps={set_text(sc['steps'])}",
             f"run.snapshot_every={set_text(sc['snapshot_every'])}",
             f"run.thermo_every={set_text(sc['thermo_every'])}"]
-    axes = scale_axes(sweep, scale)
+    if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
+        base.append(f"run.dt={set_text(sc['dt'])}")
     variants = parse_hshift(hshift) or [(None, None)]
     out = {}
     for label, shift in variants:
+        axes = scale_axes(sweep, scale, "axes" if shift is None else "hshift_axes")
         points = []
         for combo in itertools.product(*axes.values()):
             state = dict(zip(axes.keys(), combo))
