@@ -118,13 +118,36 @@ def one_new_sweep_value_one_run(p):
     old = '[scales.smoke.axes]\n"drive.amplitude_d" = [0.36, 0.40, 0.50]'
     if old not in text:
         fail(f"{sweep}: the smoke axis is not {old!r}; update this test")
-    sweep.write_text(text.replace(old, old.replace("0.40", "0.44")))
+    sweep.write_text(text.replace(old, old.replace("0.40", "0.45")))
     p.make(FIGURE)
     expect_equal("events after changing one value", p.kinds(n),
                  {"run": 1, "analyze": 1, "plot": 1})
     new = [e for e in p.events()[n:] if e["kind"] == "run"][0]
-    if "drive.amplitude_d=0.44" not in new["what"]:
-        fail(f"the new run is {new['what']!r}, expected A = 0.44")
+    if "drive.amplitude_d=0.45" not in new["what"]:
+        fail(f"the new run is {new['what']!r}, expected A = 0.45")
+
+
+def hshift_grid_and_scale_dt(p):
+    """An H_shift variant runs the sweep's hshift_axes subset; a scale's dt reaches the scene."""
+    sweep = p.paper / FIGURE / "sweep.toml"
+    sweep.write_text(sweep.read_text() +
+                     '\n[scales.smoke.hshift_axes]\n"drive.amplitude_d" = [0.40]\n')
+    scales = p.paper / "scales.toml"
+    text = scales.read_text()
+    if "[smoke]\n" not in text:
+        fail(f"{scales}: no [smoke] table; update this test")
+    scales.write_text(text.replace("[smoke]\n", "[smoke]\ndt = 2e-6\n", 1))
+    p.make(FIGURE, "HSHIFT=energy")
+    expect_equal("events of one H_shift variant on a one-value grid", p.kinds(),
+                 {"run": 1, "analyze": 1, "plot": 1})
+    results = list((p.data / "results" / FIGURE).glob("*.json"))
+    expect_equal("results", len(results), 1)
+    sets = json.loads(results[0].read_text())["sets"]
+    for want in ("drive.amplitude_d=0.4", 'vdw.shift_scale="energy"', "run.dt=2e-06"):
+        if want not in sets:
+            fail(f"the variant's scene overrides are {sets}: {want!r} missing")
+    if not (p.figs / f"{FIGURE}-hshift-energy.pdf").exists():
+        fail("no figure fig3-hshift-energy.pdf")
 
 
 def event_log(p):
@@ -166,8 +189,10 @@ def check_fails_on_altered_reference(p):
 
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
-                                 event_log, check_fails_on_altered_reference)}
-NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run"}
+                                 hshift_grid_and_scale_dt, event_log,
+                                 check_fails_on_altered_reference)}
+NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
+                    "hshift_grid_and_scale_dt"}
 
 
 def main():
