@@ -93,12 +93,13 @@ void Simulation::wrap_positions() {
   for (std::size_t i = 0; i < state_.size(); ++i) {
     double& x = state_.x[i];
     double& y = state_.y[i];
+    // x in (-ulp(L)/2, 0) rounds to exactly L when L is added: that is the box corner, 0.
     if (x < 0.0)
-      x += lx;
+      x = x + lx < lx ? x + lx : 0.0;
     else if (x >= lx)
       x -= lx;
     if (y < 0.0)
-      y += ly;
+      y = y + ly < ly ? y + ly : 0.0;
     else if (y >= ly)
       y -= ly;
     // The cell list needs every particle inside the box: a NaN, or a particle that moved

@@ -239,5 +239,22 @@ TEST(HardCases, TimeStepAtTheLimitAndJustAbove) {
   }
 }
 
+// A particle a hair below y = 0 (a crystal row placed at y = 0 exactly and nudged by its
+// neighbours): y + Ly rounds to exactly Ly, which is outside [0, Ly). Found by the crystal
+// checks of issue 7; the wrap now puts it at 0.
+TEST(HardCases, WrapOfATinyNegativeCoordinateStaysInTheBox) {
+  // Particle 0 drifts to y ~ -1e-23 m; particle 1 moves fast enough to force rebuilds.
+  Simulation sim(test::scene(
+      "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[init]\nmode = \"explicit\"\n"
+      "positions_d = [[5.0, 0.0, 5.0], [0.0, 5.0, 9.0]]\nvelocities = [[0, -1e-20, 0], [-0.05, 0, 0]]\n"
+      "[run]\ndt = 2e-6\n"));
+  for (int k = 0; k < 200; ++k) ASSERT_NO_THROW(sim.step(false)) << "step " << k;
+  EXPECT_GE(sim.neighbours().builds(), 3);
+  // Between rebuilds a particle may stray up to half the skin outside the box (not wrapped).
+  const double ly = sim.derived().box[1], stray = 0.5 * sim.scene().skin_d * sim.derived().diameter;
+  const auto p = test::particle(sim, 0);
+  EXPECT_TRUE(p.y > -stray && p.y < ly) << "y = " << p.y;
+}
+
 }  // namespace
 }  // namespace vdwgran
