@@ -52,6 +52,7 @@ pipeline-help:
 	@echo "Figures (paper/README.md says what each reproduces):"
 	@echo "  make fig1 .. fig7        one figure -> paper/figures/figN.{pdf,png,prov.json}"
 	@echo "  make figures             all seven (make -j2 figures: two simulations at a time)"
+	@echo "  make reproduction-checks the side claims of paper/checks/checks.toml -> paper/figures/checks.*"
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
@@ -64,3 +65,11 @@ pipeline-help:
 	@echo "                           paper/figures/figN-hshift-VALUE.*"
 	@echo "  LAUNCH='srun -n1 -c2'    prefix for every simulation command; THREADS=1 per run"
 	@echo "  DATA_DIR=data (or VDWGRAN_DATA), PAPER_DIR=paper, FIG_DIR, PIPE_DIR=build/pipeline"
+
+# The paper's side claims (paper/checks/checks.toml) at quick scale: stale runs only, two at a
+# time; results in DATA_DIR/results/checks, figure FIG_DIR/checks.{png,pdf}.
+.PHONY: reproduction-checks
+reproduction-checks: $(VDWGRAN)
+	@$(PYTHON) paper/checks/run.py --paper $(PAPER_DIR) --data $(DATA_DIR) --pipe $(PIPE_DIR) \
+	  --figures $(FIG_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' --jobs $(CHECK_JOBS) --scale $(SCALE) \
+	  $(rerun_flag)

@@ -7,6 +7,7 @@ set(PIPELINE_CASES
     touch_plot_replots_only
     one_new_sweep_value_one_run
     hshift_grid_and_scale_dt
+    reproduction_checks
     event_log
     check_fails_on_altered_reference)
 foreach(case IN LISTS PIPELINE_CASES)

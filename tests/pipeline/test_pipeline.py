@@ -150,6 +150,27 @@ def hshift_grid_and_scale_dt(p):
         fail("no figure fig3-hshift-energy.pdf")
 
 
+def reproduction_checks(p):
+    """make reproduction-checks: every check of checks.toml runs once, its result names the
+    check and claim, the crystal seed is crystalline, a second make runs nothing."""
+    import tomllib
+    checks = tomllib.loads((p.paper / "checks" / "checks.toml").read_text())
+    p.make("reproduction-checks")
+    results = [json.loads(f.read_text()) for f in (p.data / "results" / "checks").glob("*.json")]
+    expect_equal("check results", sorted(r["check"] for r in results), sorted(checks))
+    for r in results:
+        if r["claim"] != checks[r["check"]]["claim"]:
+            fail(f"{r['check']}: claim {r['claim']!r} is not the one in checks.toml")
+        if "crystal_seed" in checks[r["check"]] and r["summary"]["crystalline_fraction"]["dense"] < 0.15:
+            fail(f"{r['check']}: a seeded FCC plug after 4 ms has crystalline fraction "
+                 f"{r['summary']['crystalline_fraction']['dense']:.3f} (< 0.15)")
+    if not (p.figs / "checks.png").exists():
+        fail("no figure checks.png")
+    n = len(p.events())
+    p.make("reproduction-checks")
+    expect_equal("events of a second make", p.kinds(n), {"run": 0, "analyze": 0, "plot": 0})
+
+
 def event_log(p):
     """Each run, analysis and plot appends one complete JSON line; `make log` prints them."""
     p.make(FIGURE)
@@ -189,7 +210,7 @@ def check_fails_on_altered_reference(p):
 
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
-                                 hshift_grid_and_scale_dt, event_log,
+                                 hshift_grid_and_scale_dt, reproduction_checks, event_log,
                                  check_fails_on_altered_reference)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt"}
