@@ -53,6 +53,7 @@ pipeline-help:
 	@echo "  make fig1 .. fig7        one figure -> paper/figures/figN.{pdf,png,prov.json}"
 	@echo "  make figures             all seven (make -j2 figures: two simulations at a time)"
 	@echo "  make reproduction-checks the side claims of paper/checks/checks.toml -> paper/figures/checks.*"
+	@echo "  make steadiness          observables over time of the Fig. 3/4 and checks runs"
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
@@ -73,3 +74,10 @@ reproduction-checks: $(VDWGRAN)
 	@$(PYTHON) paper/checks/run.py --paper $(PAPER_DIR) --data $(DATA_DIR) --pipe $(PIPE_DIR) \
 	  --figures $(FIG_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' --jobs $(CHECK_JOBS) --scale $(SCALE) \
 	  $(rerun_flag)
+
+# Observables over the whole of each Fig. 3 / Fig. 4 / checks run at SCALE (every frame, from
+# the run directories present; committed in DATA_DIR/results/steadiness.json) -> FIG_DIR/steadiness.*
+.PHONY: steadiness
+steadiness: $(VDWGRAN)
+	@$(PYTHON) paper/checks/steadiness.py --data $(DATA_DIR) --vdwgran $(VDWGRAN) --figures $(FIG_DIR) \
+	  --scale $(SCALE)
