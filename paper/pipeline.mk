@@ -54,6 +54,7 @@ pipeline-help:
 	@echo "  make figures             all seven (make -j2 figures: two simulations at a time)"
 	@echo "  make reproduction-checks the side claims of paper/checks/checks.toml -> paper/figures/checks.*"
 	@echo "  make steadiness          observables over time of the Fig. 3/4 and checks runs"
+	@echo "  make thresholds          phase sequence and thresholds along the Fig. 3/4 paths"
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
@@ -81,3 +82,10 @@ reproduction-checks: $(VDWGRAN)
 steadiness: $(VDWGRAN)
 	@$(PYTHON) paper/checks/steadiness.py --data $(DATA_DIR) --vdwgran $(VDWGRAN) --figures $(FIG_DIR) \
 	  --scale $(SCALE)
+
+# The phase sequence and thresholds along the Fig. 3 / Fig. 4 paths at SCALE, from the
+# committed results -> DATA_DIR/results/thresholds.json and a table (paper/REPRODUCTION.md).
+.PHONY: thresholds
+thresholds: $(VDWGRAN)
+	@$(PYTHON) paper/checks/thresholds.py --data $(DATA_DIR) --paper $(PAPER_DIR) --vdwgran $(VDWGRAN) \
+	  --scale $(SCALE) --markdown

@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""`make thresholds`: the phase sequence along the Fig. 3 and Fig. 4 paths and its thresholds.
+
+    thresholds.py --data data [--scale quick] [--markdown]
+
+For each path (phi = 0.20: Fig. 3 and its H_shift variants; phi = 0.23: Fig. 4) the committed
+results at SCALE are sorted by A. A threshold is placed between two neighbouring amplitudes
+whose phase labels differ (analysis/README.md gives the rules): at their midpoint, with half
+their gap as the uncertainty. The paper's values: A0 = 0.385 d (cluster -> RCP-gas),
+A1 = 0.435 d (RCP-gas -> PC-gas), A2 = 0.585 d (PC-gas -> homogeneous) at phi = 0.20;
+A'0 = 0.45 d (cluster -> PC-gas), A'1 = 0.60 d at phi = 0.23. Writes
+DATA/results/thresholds.json and prints the tables (Markdown with --markdown).
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
+
+import sweep  # noqa: E402
+
+PAPER = {"fig3": {"A0 (cluster -> RCP-gas)": 0.385, "A1 (RCP-gas -> PC-gas)": 0.435,
+                  "A2 (PC-gas -> homogeneous)": 0.585},
+         "fig4": {"A'0 (cluster -> PC-gas)": 0.45, "A'1 (PC-gas -> homogeneous)": 0.60}}
+
+
+def current_hashes(paper, figure, scale, vdwgran):
+    """The scene hashes of the figure's sweep at this scale now, default H_shift and the
+    readings of PHYSICS.md (results of an older scale definition are left out)."""
+    hashes = set()
+    for hshift in ("", " ".join(sweep.HSHIFT_READINGS)):
+        for points in sweep.expand(paper, figure, scale, vdwgran, hshift).values():
+            hashes |= {p["hash"] for p in points}
+    return hashes
+
+
+def runs(data, figure, scale, hashes):
+    out = {}
+    for f in sorted((Path(data) / "results" / figure).glob("*.json")):
+        r = json.loads(f.read_text())
+        if r["scale"] != scale or r["scene_hash"] not in hashes:
+            continue
+        shift = r["summary"]["parameters"]["shift_scale"]
+        s = r["summary"]
+        out.setdefault(shift, []).append({
+            "A_d": r["state"]["drive.amplitude_d"], "phase": s["phase"],
+            "phase_counts": s.get("phase_counts"),
+            "dense_fraction": s["dense_fraction"], "mean_Z_dense": s["mean_Z_dense"],
+            "crystalline_dense": s["crystalline_fraction"]["dense"],
+            "largest_cluster": (sum(s["time_series"]["largest_cluster_fraction"]) /
+                                len(s["time_series"]["largest_cluster_fraction"])),
+            "q6_peaks": s.get("q6_peaks"), "scene_hash": r["scene_hash"]})
+    for v in out.values():
+        v.sort(key=lambda p: p["A_d"])
+    return out
+
+
+def transitions(points):
+    out = []
+    for a, b in zip(points, points[1:]):
+        if a["phase"] != b["phase"]:
+            out.append({"from": a["phase"], "to": b["phase"], "A_d": 0.5 * (a["A_d"] + b["A_d"]),
+                        "error_d": 0.5 * (b["A_d"] - a["A_d"]), "between": [a["A_d"], b["A_d"]]})
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", default="data")
+    ap.add_argument("--paper", default="paper")
+    ap.add_argument("--vdwgran", default="build/vdwgran")
+    ap.add_argument("--scale", default="quick")
+    ap.add_argument("--markdown", action="store_true")
+    a = ap.parse_args()
+    result = {}
+    for figure, phi in [("fig3", 0.20), ("fig4", 0.23)]:
+        hashes = current_hashes(a.paper, figure, a.scale, a.vdwgran)
+        for shift, pts in sorted(runs(a.data, figure, a.scale, hashes).items()):
+            key = f"{figure} phi={phi:.2f} H_shift/H={shift:.4g}"
+            result[key] = {"points": pts, "transitions": transitions(pts), "paper": PAPER[figure]}
+            print(f"\n{'### ' if a.markdown else ''}{key} ({len(pts)} runs, SCALE={a.scale})\n")
+            print("| A/d | phase | dense fraction | Z dense | crystalline (dense) | largest cluster |")
+            print("|---|---|---|---|---|---|")
+            for p in pts:
+                print(f"| {p['A_d']:.3f} | {p['phase']} | {p['dense_fraction']:.3f} | {p['mean_Z_dense']:.2f} "
+                      f"| {p['crystalline_dense']:.3f} | {p['largest_cluster']:.3f} |")
+            print("\nTransitions: " + ("; ".join(f"{t['from']} -> {t['to']} at {t['A_d']:.4f} "
+                                                 f"+- {t['error_d']:.4f} d" for t in result[key]["transitions"])
+                                       or "none"))
+            print("Paper: " + "; ".join(f"{k} = {v} d" for k, v in PAPER[figure].items()))
+    out = Path(a.data) / "results" / "thresholds.json"
+    out.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    main()
