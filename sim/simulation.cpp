@@ -78,6 +78,7 @@ void Simulation::step(bool with_energy) {
     wrap_positions();
     const std::vector<std::uint32_t> order = list_.spatial_order(state_);
     state_.permute(order);
+    for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
     list_.build(state_, &order);
     clock.lap(timers_.neighbours);
   }
@@ -115,18 +116,20 @@ void Simulation::wrap_positions() {
   }
 }
 
-// First half kick and drift; returns the largest squared displacement since the last
-// neighbour-list build.
+// First half kick and drift, and the dashpot predictor; returns the largest squared
+// displacement since the last neighbour-list build.
 double Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
+  for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
   struct Arrays {
     const double *rx, *ry, *rz, *fx, *fy, *fz;
-    double *x, *y, *z, *vx, *vy, *vz, *block_moved;
+    double *x, *y, *z, *vx, *vy, *vz, *pvx, *pvy, *pvz, *block_moved;
   } const arrays{list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
                  state_.fx.data(), state_.fy.data(), state_.fz.data(),
                  state_.x.data(), state_.y.data(), state_.z.data(),
-                 state_.vx.data(), state_.vy.data(), state_.vz.data(), block_moved_.data()};
+                 state_.vx.data(), state_.vy.data(), state_.vz.data(),
+                 pvx_.data(), pvy_.data(), pvz_.data(), block_moved_.data()};
   const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
     const Arrays a = arrays;  // local copies: the loop's stores cannot alias them
@@ -138,6 +141,9 @@ double Simulation::kick_drift() {
       a.vx[i] += half * a.fx[i];
       a.vy[i] += half * a.fy[i];
       a.vz[i] += half * a.fz[i];
+      a.pvx[i] = a.vx[i] + half * a.fx[i];
+      a.pvy[i] = a.vy[i] + half * a.fy[i];
+      a.pvz[i] = a.vz[i] + half * a.fz[i];
       a.x[i] += dt * a.vx[i];  // not wrapped here: see wrap_positions
       a.y[i] += dt * a.vy[i];
       a.z[i] += dt * a.vz[i];
@@ -178,9 +184,9 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 //   particles: each particle adds the forces of its own entries and subtracts those of the
 //              entries that name it (both in the list's fixed order), adds its walls and
 //              gravity, and takes its second half kick.
-// The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), formed
-// where they are used from the half-step velocities and the previous forces; the initial
-// evaluation uses v(0). Each particle writes only its own slots and entries, and the losses,
+// The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
+// kick_drift stores (once per particle: a dense plug lists five or more pairs per particle);
+// the initial evaluation uses v(0). Each particle writes only its own slots and entries, and the losses,
 // powers and counts are summed per block in slot and entry order: the bits do not depend on
 // the thread count.
 template <class Vdw, bool kEnergy>
@@ -194,7 +200,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     std::uint8_t* was;  // per entry: in contact at the last evaluation
     double* pf;         // per entry: the force on its lower slot
     const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
-    const double *x, *y, *z;
+    const double *x, *y, *z, *pvx, *pvy, *pvz;
     double *vx, *vy, *vz, *fx, *fy, *fz;
     std::uint8_t* wall_touching;
     BlockSums* blocks;
@@ -205,10 +211,13 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     double d, reach2, lx, ly;
     double half;    // dt / 2m: the second half kick, and the dashpots' predictor
     double weight;  // m g
-    bool kick;      // a step (not the initial evaluation): kick, and predict the velocities
+    bool kick;      // a step (not the initial evaluation): take the second half kick
   } const inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
                  list_.partners(), list_.incidence_offsets(), list_.incidences(),
                  state_.x.data(), state_.y.data(), state_.z.data(),
+                 pass == Pass::step ? pvx_.data() : state_.vx.data(),
+                 pass == Pass::step ? pvy_.data() : state_.vy.data(),
+                 pass == Pass::step ? pvz_.data() : state_.vz.data(),
                  state_.vx.data(), state_.vy.data(), state_.vz.data(),
                  state_.fx.data(), state_.fy.data(), state_.fz.data(),
                  state_.wall_touching.data(), blocks_.data(),
@@ -237,9 +246,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       const double r = std::sqrt(r2), inv = 1.0 / r;
       const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
       const bool touch = h < 0.0;
-      const double dvx = a.kick ? (a.vx[j] + a.half * a.fx[j]) - (a.vx[i] + a.half * a.fx[i]) : a.vx[j] - a.vx[i];
-      const double dvy = a.kick ? (a.vy[j] + a.half * a.fy[j]) - (a.vy[i] + a.half * a.fy[i]) : a.vy[j] - a.vy[i];
-      const double dvz = a.kick ? (a.vz[j] + a.half * a.fz[j]) - (a.vz[i] + a.half * a.fz[i]) : a.vz[j] - a.vz[i];
+      const double dvx = a.pvx[j] - a.pvx[i], dvy = a.pvy[j] - a.pvy[i], dvz = a.pvz[j] - a.pvz[i];
       const double vn = dvx * nx + dvy * ny + dvz * nz;
       const ForceEnergy c = a.contact.eval(-h, vn);
       const ForceEnergy v = a.vdw.eval(h);
@@ -277,7 +284,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-      const double zi = a.z[i], vzi = a.kick ? a.vz[i] + a.half * a.fz[i] : a.vz[i];
+      const double zi = a.z[i], vzi = a.pvz[i];
       double f_wall = 0;
       std::uint8_t wall_now = 0;
       if (zi < a.w.z_bottom + a.wall.radius || zi > a.w.z_top - a.wall.radius) {

@@ -89,7 +89,8 @@ class Simulation {
   // sums of the last evaluation, and their totals.
   std::vector<double> pair_force_;
   std::vector<BlockSums> blocks_;
-  std::vector<double> block_moved_;  // largest squared displacement per block
+  std::vector<double> block_moved_;
+  std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot  // largest squared displacement per block
   BlockSums last_{};
   StepTimers timers_{};
 };
