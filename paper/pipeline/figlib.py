@@ -177,6 +177,11 @@ def structure_figure(spec, sweep, points):
             if xedges[0] <= a <= xedges[-1]:
                 ax.axvline(a, color="w", ls="--", lw=0.8)
                 ax.text(a, yedges[-1], f"${name}$", ha="center", va="bottom", fontsize=7)
+        ordered = sorted(points, key=lambda p: p["drive.amplitude_d"])
+        for lo, hi in zip(ordered, ordered[1:]):  # our thresholds: where the label changes
+            if lo.phase != hi.phase:
+                ax.axvline(0.5 * (lo["drive.amplitude_d"] + hi["drive.amplitude_d"]),
+                           color="tab:red", lw=1.0)
         for p in points:
             c, m = PHASE_STYLE.get(p.phase, ("k", "x"))
             ax.plot(p["drive.amplitude_d"], yedges[0] - 0.04 * (yedges[-1] - yedges[0]),
@@ -190,7 +195,7 @@ def structure_figure(spec, sweep, points):
                                ls="", label=s) for s in shown],
                title="phase of each run (markers under d, e)", loc="lower center", ncol=5,
                frameon=False, bbox_to_anchor=(0.5, 0.02))
-    fig.suptitle(sweep["title"].split(": ", 1)[-1] + "; dashed: the paper's marked amplitudes",
-                 y=0.98)
+    fig.suptitle(sweep["title"].split(": ", 1)[-1] + "; dashed: the paper's marked amplitudes, "
+                 "red: where our phase label changes", y=0.98, fontsize=8.5)
     footer(fig, spec, points)
     return fig
