@@ -188,7 +188,8 @@ void NeighbourList::build_reverse() {
       owner_[e] = std::uint32_t(i);
       *out++ = std::uint32_t(e);
     }
-    for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r) *out++ = reverse_[r] | kReverse;
+    for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r)
+      *out++ = reverse_[r] | kReverse;
     incidence_offset_[i + 1] = offset_[i + 1] + reverse_offset_[i + 1];
   }
 }

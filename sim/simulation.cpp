@@ -186,9 +186,9 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 //              gravity, and takes its second half kick.
 // The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
 // kick_drift stores (once per particle: a dense plug lists five or more pairs per particle);
-// the initial evaluation uses v(0). Each particle writes only its own slots and entries, and the losses,
-// powers and counts are summed per block in slot and entry order: the bits do not depend on
-// the thread count.
+// the initial evaluation uses v(0). Each particle writes only its own slots and entries, and
+// the losses, powers and counts are summed per block in slot and entry order: the bits do not
+// depend on the thread count.
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
@@ -222,7 +222,8 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                  state_.fx.data(), state_.fy.data(), state_.fz.data(),
                  state_.wall_touching.data(), blocks_.data(),
                  vdw, derived_.contact, derived_.wall, walls_,
-                 derived_.diameter, derived_.reach * derived_.reach, derived_.box[0], derived_.box[1],
+                 derived_.diameter, derived_.reach * derived_.reach,
+                 derived_.box[0], derived_.box[1],
                  0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
                  pass == Pass::step};
   PhaseClock clock;
