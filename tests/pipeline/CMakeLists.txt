@@ -8,6 +8,7 @@ set(PIPELINE_CASES
     one_new_sweep_value_one_run
     hshift_grid_and_scale_dt
     reproduction_checks
+    reproduction_tables
     event_log
     check_fails_on_altered_reference)
 foreach(case IN LISTS PIPELINE_CASES)

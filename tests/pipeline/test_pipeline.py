@@ -171,6 +171,26 @@ def reproduction_checks(p):
     expect_equal("events of a second make", p.kinds(n), {"run": 0, "analyze": 0, "plot": 0})
 
 
+def reproduction_tables(p):
+    """make thresholds and make steadiness redraw from the committed results alone (no run
+    directories): every committed quick Fig. 3 point is in the thresholds table."""
+    shutil.copytree(p.repo / "data" / "results", p.data / "results")
+    p.vars = [v for v in p.vars if not v.startswith("SCALE=")] + ["SCALE=quick"]
+    out = p.make("thresholds", "steadiness")
+    table = json.loads((p.data / "results" / "thresholds.json").read_text())
+    fig3 = [k for k in table if k.startswith("fig3") and "3.125e+05" in k]
+    if len(fig3) != 1:
+        fail(f"thresholds.json: no single default-H_shift fig3 path in {sorted(table)}")
+    committed = [json.loads(f.read_text()) for f in (p.repo / "data" / "results" / "fig3").glob("*.json")]
+    n_quick = len({r["state"]["drive.amplitude_d"] for r in committed
+                   if r["scale"] == "quick" and "vdw.shift_scale" not in r["state"]})
+    expect_equal("fig3 points in the table", len(table[fig3[0]]["points"]), n_quick)
+    if "A0 (cluster -> RCP-gas) = 0.385 d" not in out:
+        fail("the table does not print the paper's A0")
+    if not (p.figs / "steadiness.png").exists():
+        fail("no steadiness.png")
+
+
 def event_log(p):
     """Each run, analysis and plot appends one complete JSON line; `make log` prints them."""
     p.make(FIGURE)
@@ -210,7 +230,8 @@ def check_fails_on_altered_reference(p):
 
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
-                                 hshift_grid_and_scale_dt, reproduction_checks, event_log,
+                                 hshift_grid_and_scale_dt, reproduction_checks,
+                                 reproduction_tables, event_log,
                                  check_fails_on_altered_reference)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt"}
