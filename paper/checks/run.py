@@ -25,14 +25,21 @@ FIGURE = "checks"
 
 
 def crystal_scene(template_info, box_d, solid, out):
-    """An explicit-init scene: an FCC plug (nearest neighbours 0.999 d, touching) spanning y and
-    z with `solid` of N, the rest a gas on a coarse lattice at 0.01 m/s in golden-angle
-    directions; N and everything else as the seeded gas of the template would have."""
+    """An explicit-init scene: an FCC plug at rest spanning y and z with `solid` of N, the rest
+    a gas on a coarse lattice at 0.01 m/s in golden-angle directions; N and everything else as
+    the seeded gas of the template would have.
+
+    Nearest neighbours at exactly d (y stretched by the box to at most 1%: gaps of up to
+    0.005 d, inside the vdW range), which is the plug's force balance to 3e-5 d (contact k
+    delta = vdW pull H_shift d / (24 (d/c)^2) = 9.5e-10 N at delta = 1.9e-9 m). A lattice
+    compressed to 0.999 d would store 1.2e-15 J per contact, several times the well depth
+    per particle, and burst. The plug keeps 1.25 d from the walls' rest positions, out of
+    their reach up to A = 0.75 d."""
     import math
     n = int(template_info["derived"]["N"])
     lx, ly, lz = box_d
-    a = 0.999 * math.sqrt(2.0)
-    cy, cz = int(ly / a), int((lz - 1.0) / a)
+    a = math.sqrt(2.0)
+    cy, cz = int(ly / a), int((lz - 2.5) / a)
     basis = [(0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0.5), (0, 0.5, 0.5)]
     pos, n_solid = [], round(solid * n)
     cx = 0
@@ -41,7 +48,7 @@ def crystal_scene(template_info, box_d, solid, out):
             for iy in range(cy):
                 for b in basis:
                     if len(pos) < n_solid:
-                        pos.append((1.0 + (cx + b[0]) * a, (iy + b[1]) * ly / cy, 0.75 + (iz + b[2]) * a))
+                        pos.append((1.0 + (cx + b[0]) * a, (iy + b[1]) * ly / cy, 1.25 + (iz + b[2]) * a))
         cx += 1
     x_end = max(p[0] for p in pos)
     vel = [(0.0, 0.0, 0.0)] * len(pos)
