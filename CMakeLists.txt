@@ -13,7 +13,10 @@ option(VDWGRAN_NATIVE "Tune for this CPU (-march=native): results may differ acr
 
 # Bit-exact results: no fused multiply-add contraction, no fast-math.
 # -fno-math-errno only drops the errno write of sqrt(negative): it changes no result.
-set(VDWGRAN_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno)
+# -fno-trapping-math lets the compiler evaluate both sides of a select (floating-point traps
+# are never enabled here), which the vectorised pair loop needs: it changes no result either
+# (the golden hash and the pinned smoke-scale hashes are those of builds without it).
+set(VDWGRAN_FP_FLAGS -ffp-contract=off -fno-fast-math -fno-math-errno -fno-trapping-math)
 add_compile_options(${VDWGRAN_FP_FLAGS} -Wall -Wextra)
 if(VDWGRAN_NATIVE)
   add_compile_options(-march=native)

@@ -181,16 +181,29 @@ void NeighbourList::build_reverse() {
     reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
   owner_.resize(list_.size());
   incidence_offset_.assign(n + 1, 0);
-  incidence_.resize(2 * list_.size());
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t* out = incidence_.data() + offset_[i] + reverse_offset_[i];
+    const std::size_t count = (offset_[i + 1] - offset_[i]) + (reverse_offset_[i + 1] - reverse_offset_[i]);
+    incidence_offset_[i + 1] = std::uint32_t(incidence_offset_[i] + (count + kIncidenceGroup - 1) /
+                                                                        kIncidenceGroup * kIncidenceGroup);
+  }
+  incidence_.assign(incidence_offset_[n], padding_entry());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t* out = incidence_.data() + incidence_offset_[i];
     for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
       owner_[e] = std::uint32_t(i);
       *out++ = std::uint32_t(e);
     }
     for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r)
       *out++ = reverse_[r] | kReverse;
-    incidence_offset_[i + 1] = offset_[i + 1] + reverse_offset_[i + 1];
+  }
+  // The entries naming j are in increasing order, so the first has the lowest owner.
+  first_owner_block_.resize((n + kSumBlock - 1) / kSumBlock);
+  for (std::size_t b = 0; b < first_owner_block_.size(); ++b) {
+    std::size_t lowest = b;
+    for (std::size_t j = b * kSumBlock; j < std::min(n, (b + 1) * kSumBlock); ++j)
+      if (reverse_offset_[j] < reverse_offset_[j + 1])
+        lowest = std::min<std::size_t>(lowest, owner_[reverse_[reverse_offset_[j]]] / kSumBlock);
+    first_owner_block_[b] = lowest;
   }
 }
 

@@ -20,6 +20,10 @@ struct PeriodicBox {
     if (d < -0.5 * l) return d + l;
     return d;
   }
+  // The same bits without a branch, for vectorised loops: d - (+0.0) and x + (-0.0) are x.
+  static double wrap_delta_select(double d, double l) {
+    return (d - (d > 0.5 * l ? l : 0.0)) + (d < -0.5 * l ? l : -0.0);
+  }
 };
 
 class NeighbourList {
@@ -45,9 +49,15 @@ class NeighbourList {
   const std::uint32_t* offsets() const { return offset_.data(); }
   const std::uint32_t* partners() const { return list_.data(); }
   // Every entry that concerns i, in force-summation order: its own entries (i is the lower
-  // slot), then the reverse ones (i is the partner) with kReverse set: [incidence_offsets()[i],
-  // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two.
+  // slot), then the reverse ones (i is the partner) with kReverse set, then copies of
+  // padding_entry() up to a multiple of kIncidenceGroup: [incidence_offsets()[i],
+  // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two, in
+  // groups of fixed length (a gas particle has 0 to 7 at random, and a loop that ends at a
+  // random count mispredicts its exit every time).
   static constexpr std::uint32_t kReverse = 0x80000000u;
+  static constexpr std::size_t kIncidenceGroup = 4;
+  // The entry index one past the last: per-entry arrays hold a neutral element there.
+  std::uint32_t padding_entry() const { return std::uint32_t(list_.size()); }
   const std::uint32_t* incidence_offsets() const { return incidence_offset_.data(); }
   const std::uint32_t* incidences() const { return incidence_.data(); }
   // The lower slot i of each entry (the row it sits in), for loops over entries.
@@ -55,6 +65,9 @@ class NeighbourList {
   // The entries whose partner is j, for j's share of the pair forces.
   const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
   const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }
+  // The lowest block (of kSumBlock slots) that owns an entry naming a particle of block b:
+  // the forces on block b are complete once the pairs of blocks first_owner_block(b)..b are.
+  std::size_t first_owner_block(std::size_t b) const { return first_owner_block_[b]; }
   // Whether each listed pair was in contact at the last force evaluation (new-contact counts).
   std::vector<std::uint8_t>& touching() { return touching_; }
   const std::vector<std::uint8_t>& touching() const { return touching_; }
@@ -83,6 +96,7 @@ class NeighbourList {
   std::vector<std::uint32_t> offset_, list_;
   std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
   std::vector<std::uint32_t> incidence_offset_, incidence_;
+  std::vector<std::size_t> first_owner_block_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;

@@ -27,9 +27,10 @@ struct ContactLaw {
   double dissipation_rate(double vn) const { return gamma * vn * vn; }
 };
 
-// The van der Waals laws are written without branches (selects instead of ifs): in the pair
-// loop the gap h falls on either side of 0 and of the cutoff at random, and a mispredicted
-// branch costs more than evaluating both sides.
+// The van der Waals laws are written without branches (selects instead of ifs, every
+// operation done on both sides): in the pair loop the gap h falls on either side of 0 and of
+// the cutoff at random, a mispredicted branch costs more than evaluating both sides, and a
+// loop whose floating-point operations are all unconditional can be vectorised.
 
 // Eq. (4), the shifted van der Waals law (vdw.model = "shifted"), attractive:
 //   |f| = H_shift d / (24 (h + d/c)^2) for 0 < h <= h_c, zero elsewhere;
@@ -41,9 +42,8 @@ struct VdwShifted {
   ForceEnergy eval(double h) const {
     const double s = 1.0 / ((h > 0.0 ? h : 0.0) + offset);
     const bool inside = h <= cutoff;
-    const double force = h > 0.0 && inside ? prefactor * s * s : 0.0;
-    const double energy = inside ? -prefactor * (s - 1.0 / (cutoff + offset)) : 0.0;
-    return {force, energy};
+    const double attraction = prefactor * s * s, well = -prefactor * (s - 1.0 / (cutoff + offset));
+    return {(h > 0.0) & inside ? attraction : 0.0, inside ? well : 0.0};
   }
 };
 
@@ -57,11 +57,12 @@ struct VdwHamaker {
   ForceEnergy eval(double h) const {
     const double hs = h > saturation ? h : saturation;
     const bool inside = h <= cutoff;
-    const double force = h > 0.0 && inside ? prefactor / (hs * hs) : 0.0;
+    const double attraction = prefactor / (hs * hs);
     const double tail = 1.0 / cutoff, f0 = prefactor / (saturation * saturation);
     const double plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > 0.0 ? h : 0.0) - saturation);
-    const double energy = !inside ? 0.0 : h > saturation ? -prefactor * (1.0 / hs - tail) : plateau;
-    return {force, energy};
+    const double well = -prefactor * (1.0 / hs - tail);
+    const double energy = !inside ? 0.0 : h > saturation ? well : plateau;
+    return {(h > 0.0) & inside ? attraction : 0.0, energy};
   }
 };
 

@@ -1,14 +1,41 @@
 #include "sim/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "sim/error.hpp"
 #include "sim/hash.hpp"
 #include "sim/init.hpp"
 
 namespace vdwgran {
+namespace {
+
+bool cpu_has_avx2() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+PairKernel& chosen_kernel() {
+  static PairKernel kernel = PairKernel::automatic;
+  return kernel;
+}
+
+}  // namespace
+
+PairKernel pair_kernel() { return chosen_kernel(); }
+
+void set_pair_kernel(PairKernel kernel) {
+  if (kernel == PairKernel::vector_avx2 && !cpu_has_avx2())
+    throw std::invalid_argument("set_pair_kernel: this CPU has no AVX2");
+  chosen_kernel() = kernel;
+}
+
 namespace {
 
 // Adds the seconds since the last call to one of the step's timers.
@@ -80,6 +107,7 @@ void Simulation::step(bool with_energy) {
     state_.permute(order);
     for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
     list_.build(state_, &order);
+    evaluations_since_build_ = 0;
     clock.lap(timers_.neighbours);
   }
   evaluate(Pass::step, with_energy);
@@ -158,6 +186,144 @@ double Simulation::kick_drift() {
   return worst;
 }
 
+namespace {
+
+// Everything the force loops read. The loops work on a local copy: a store through
+// std::uint8_t* could otherwise alias anything, and the compiler would reload every pointer
+// and constant after each such store.
+template <class Vdw>
+struct ForceInputs {
+  std::uint8_t* was;  // per entry: in contact at the last evaluation
+  double* pf;         // per entry: the force on its lower slot
+  const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
+  const double *x, *y, *z, *pvx, *pvy, *pvz;
+  double *vx, *vy, *vz, *fx, *fy, *fz;
+  std::uint8_t* wall_touching;
+  Simulation::BlockSums* blocks;
+  Vdw vdw;
+  ContactLaw contact;
+  WallLaw wall;
+  WallState w;
+  double d, reach2, lx, ly;
+  double half;    // dt / 2m: the second half kick, and the dashpots' predictor
+  double weight;  // m g
+  bool kick;      // a step (not the initial evaluation): take the second half kick
+};
+
+// The vector form of the pair loop runs over chunks of a block's entries, and what must be
+// summed in entry order comes out per entry; the block then adds it up in order.
+constexpr std::size_t kPairChunk = 64;
+struct PairTerms {
+  double loss[kPairChunk], contact_energy[kPairChunk], vdw_energy[kPairChunk];
+};
+
+// The one pair loop, over entries [k0, k1) (pairs i < j): the contact law (h < 0) or the van
+// der Waals law (h >= 0); the force on i goes into the entry. Entries listed within reach +
+// skin but beyond the range get zero force and no terms. Two forms, chosen per block (see
+// pairs_of_block): kVector has no branch, so that the compiler vectorises it (where a block's
+// pairs are in range or not, touching or not, at random, a mispredicted branch costs more
+// than the arithmetic it skips), and leaves the terms of the ordered sums in t; the scalar
+// form skips the pairs beyond the range and adds the terms to `sums` as it goes. Per entry
+// both do the same IEEE operations in the same order (no FMA: -ffp-contract=off; the +0.0
+// the vector form adds for a skipped entry leaves sums of non-negative terms, or of terms
+// that start at +0.0, as they were), so the two forms give the same bits.
+template <class Vdw, bool kEnergy, bool kVector>
+[[gnu::always_inline]] inline void pair_loop_body(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1,
+                                                  Simulation::BlockSums& sums, PairTerms& t) {
+  const ForceInputs<Vdw> a = in;
+  std::uint8_t* __restrict was = a.was;
+  double* __restrict pf = a.pf;
+  double* __restrict loss = t.loss;
+  double* __restrict contact_energy = t.contact_energy;
+  double* __restrict vdw_energy = t.vdw_energy;
+  std::uint64_t new_contacts = 0, contacts = 0;
+  double max_overlap = sums.max_overlap;
+  auto wrap = [](double d, double l) {
+    return kVector ? PeriodicBox::wrap_delta_select(d, l) : PeriodicBox::wrap_delta(d, l);
+  };
+  auto entry = [&](std::size_t k) {
+    const std::uint32_t i = a.owner[k], j = a.partner[k];
+    const double dx = wrap(a.x[j] - a.x[i], a.lx);
+    const double dy = wrap(a.y[j] - a.y[i], a.ly);
+    const double dz = a.z[j] - a.z[i];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const bool in_range = r2 < a.reach2;
+    if constexpr (!kVector) {
+      if (!in_range) {
+        was[k] = 0;
+        pf[3 * k] = pf[3 * k + 1] = pf[3 * k + 2] = 0.0;
+        return;
+      }
+    }
+    const double r = std::sqrt(r2), inv = 1.0 / r;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
+    const bool touch = h < 0.0;  // never beyond the range: there h > cutoff > 0
+    const double dvx = a.pvx[j] - a.pvx[i], dvy = a.pvy[j] - a.pvy[i], dvz = a.pvz[j] - a.pvz[i];
+    const double vn = dvx * nx + dvy * ny + dvz * nz;
+    const ForceEnergy c = a.contact.eval(-h, vn);
+    const ForceEnergy v = a.vdw.eval(h);  // zero force and energy beyond the range
+    const double f = touch ? c.force : v.force;
+    const double fx = f * nx, fy = f * ny, fz = f * nz;
+    pf[3 * k] = in_range ? fx : 0.0;
+    pf[3 * k + 1] = in_range ? fy : 0.0;
+    pf[3 * k + 2] = in_range ? fz : 0.0;
+    const double rate = a.contact.dissipation_rate(vn);
+    new_contacts += std::uint64_t(touch & (was[k] == 0));
+    was[k] = touch;
+    if constexpr (kVector) loss[k - k0] = touch ? rate : 0.0;
+    else sums.pair_loss += touch ? rate : 0.0;
+    if constexpr (kEnergy) {
+      if constexpr (kVector) {
+        contact_energy[k - k0] = touch ? c.energy : 0.0;
+        vdw_energy[k - k0] = v.energy;
+      } else {
+        sums.contact_energy += touch ? c.energy : 0.0;
+        sums.vdw_energy += v.energy;
+      }
+      contacts += std::uint64_t(touch);
+      max_overlap = std::max(max_overlap, -h);  // max: exact in any order
+    }
+  };
+  if constexpr (kVector) {
+#pragma omp simd reduction(+ : new_contacts, contacts) reduction(max : max_overlap)
+    for (std::size_t k = k0; k < k1; ++k) entry(k);
+  } else {
+    for (std::size_t k = k0; k < k1; ++k) entry(k);
+  }
+  sums.new_contacts += new_contacts, sums.contacts += contacts, sums.max_overlap = max_overlap;
+}
+
+template <class Vdw, bool kEnergy>
+using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&,
+                          PairTerms&);
+
+template <class Vdw, bool kEnergy, bool kVector>
+void pair_loop(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1, Simulation::BlockSums& sums,
+               PairTerms& t) {
+  pair_loop_body<Vdw, kEnergy, kVector>(in, k0, k1, sums, t);
+}
+
+#if defined(__x86_64__) && !defined(__AVX2__)
+// The vector form compiled for AVX2 (four entries at a time), where the CPU has it; the
+// baseline x86-64 build of it takes two at a time (SSE2).
+template <class Vdw, bool kEnergy>
+[[gnu::target("avx2")]] void pair_loop_avx2(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1,
+                                            Simulation::BlockSums& sums, PairTerms& t) {
+  pair_loop_body<Vdw, kEnergy, true>(in, k0, k1, sums, t);
+}
+#endif
+
+// The vector form this CPU runs best.
+template <class Vdw, bool kEnergy>
+PairLoop<Vdw, kEnergy> vector_pair_loop() {
+#if defined(__x86_64__) && !defined(__AVX2__)
+  if (pair_kernel() != PairKernel::vector_baseline && cpu_has_avx2()) return pair_loop_avx2<Vdw, kEnergy>;
+#endif
+  return pair_loop<Vdw, kEnergy, true>;
+}
+
+}  // namespace
+
 void Simulation::evaluate(Pass pass, bool with_energy) {
   switch (scene_.vdw_model) {
     case VdwModel::shifted:
@@ -177,7 +343,7 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
   energies_current_ = with_energy;
 }
 
-// The force evaluation, in two passes, each in parallel over fixed blocks of slots:
+// The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
 //   pairs:     the one pair loop, over the list's entries (pairs i < j) of a block's rows: the
 //              contact law (h < 0) or the van der Waals law (h >= 0); the force on i is stored
 //              in the pair's entry.
@@ -192,97 +358,82 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  if (pair_force_.size() < 3 * list_.entries()) pair_force_.resize(3 * list_.entries());
-  // Everything the loops read, copied into a local in each block: a store through
-  // std::uint8_t* could otherwise alias anything, and the compiler would reload every pointer
-  // and constant after each such store.
-  struct Inputs {
-    std::uint8_t* was;  // per entry: in contact at the last evaluation
-    double* pf;         // per entry: the force on its lower slot
-    const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
-    const double *x, *y, *z, *pvx, *pvy, *pvz;
-    double *vx, *vy, *vz, *fx, *fy, *fz;
-    std::uint8_t* wall_touching;
-    BlockSums* blocks;
-    Vdw vdw;
-    ContactLaw contact;
-    WallLaw wall;
-    WallState w;
-    double d, reach2, lx, ly;
-    double half;    // dt / 2m: the second half kick, and the dashpots' predictor
-    double weight;  // m g
-    bool kick;      // a step (not the initial evaluation): take the second half kick
-  } const inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
-                 list_.partners(), list_.incidence_offsets(), list_.incidences(),
-                 state_.x.data(), state_.y.data(), state_.z.data(),
-                 pass == Pass::step ? pvx_.data() : state_.vx.data(),
-                 pass == Pass::step ? pvy_.data() : state_.vy.data(),
-                 pass == Pass::step ? pvz_.data() : state_.vz.data(),
-                 state_.vx.data(), state_.vy.data(), state_.vz.data(),
-                 state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                 state_.wall_touching.data(), blocks_.data(),
-                 vdw, derived_.contact, derived_.wall, walls_,
-                 derived_.diameter, derived_.reach * derived_.reach,
-                 derived_.box[0], derived_.box[1],
-                 0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
-                 pass == Pass::step};
-  PhaseClock clock;
-
+  // One entry more, the incidences' padding: a force of -0.0, which adds nothing.
+  if (pair_force_.size() < 3 * list_.entries() + 3) pair_force_.resize(3 * list_.entries() + 3);
+  std::fill_n(pair_force_.begin() + 3 * list_.padding_entry(), 3, -0.0);
+  using Inputs = ForceInputs<Vdw>;
+  const Inputs inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
+                      list_.partners(), list_.incidence_offsets(), list_.incidences(),
+                      state_.x.data(), state_.y.data(), state_.z.data(),
+                      pass == Pass::step ? pvx_.data() : state_.vx.data(),
+                      pass == Pass::step ? pvy_.data() : state_.vy.data(),
+                      pass == Pass::step ? pvz_.data() : state_.vz.data(),
+                      state_.vx.data(), state_.vy.data(), state_.vz.data(),
+                      state_.fx.data(), state_.fy.data(), state_.fz.data(),
+                      state_.wall_touching.data(), blocks_.data(),
+                      vdw, derived_.contact, derived_.wall, walls_,
+                      derived_.diameter, derived_.reach * derived_.reach,
+                      derived_.box[0], derived_.box[1],
+                      0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
+                      pass == Pass::step};
   const bool parallel = n >= kParallelMin;
-  parallel_for(nblocks, parallel, [&](std::size_t b) {
-    const Inputs a = inputs;
+  // Per block, the faster form: each is timed on one evaluation soon after a neighbour
+  // rebuild (the second and third), and the faster runs until the next rebuild. Where a
+  // block's pairs touch or not in a pattern the branch predictor learns (an ordered plug, a
+  // gas), the scalar form wins; where they do not (an amorphous plug), the vector form. The
+  // forms give the same bits, so the choice, timing noise and all, changes only the speed.
+  const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, false>;
+  const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
+  const PairKernel forced = pair_kernel();
+  if (block_vector_.size() != nblocks) block_vector_.assign(nblocks, 0), block_trial_.assign(nblocks, 0.0);
+  const long trial = forced == PairKernel::automatic ? evaluations_since_build_ : 0;
+  ++evaluations_since_build_;
+  auto pairs_of_block = [&](std::size_t b) {
     BlockSums sums;
-    const std::size_t end = a.first[std::min(n, (b + 1) * kSumBlock)];
-    for (std::size_t k = a.first[b * kSumBlock]; k < end; ++k) {  // k: the entry of pair (i, j)
-      const std::uint32_t i = a.owner[k], j = a.partner[k];
-      const double dx = PeriodicBox::wrap_delta(a.x[j] - a.x[i], a.lx);
-      const double dy = PeriodicBox::wrap_delta(a.y[j] - a.y[i], a.ly);
-      const double dz = a.z[j] - a.z[i];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= a.reach2) {  // listed (within reach + skin) but beyond the interaction range
-        a.was[k] = 0;
-        a.pf[3 * k] = a.pf[3 * k + 1] = a.pf[3 * k + 2] = 0.0;
-        continue;
+    PairTerms terms;
+    const std::size_t begin = inputs.first[b * kSumBlock], end = inputs.first[std::min(n, (b + 1) * kSumBlock)];
+    const bool use_vector = forced == PairKernel::automatic ? (trial == 1 ? false : trial == 2 ? true : block_vector_[b] != 0)
+                                                            : forced != PairKernel::scalar;
+    const auto started = std::chrono::steady_clock::now();
+    if (!use_vector) {
+      scalar(inputs, begin, end, sums, terms);
+    } else {
+      for (std::size_t k0 = begin; k0 < end; k0 += kPairChunk) {
+        const std::size_t k1 = std::min(end, k0 + kPairChunk);
+        vector(inputs, k0, k1, sums, terms);
+        // The terms in entry order: the sums the scalar form adds up as it goes.
+        for (std::size_t k = 0; k < k1 - k0; ++k) sums.pair_loss += terms.loss[k];
+        if constexpr (kEnergy) {
+          for (std::size_t k = 0; k < k1 - k0; ++k) sums.contact_energy += terms.contact_energy[k];
+          for (std::size_t k = 0; k < k1 - k0; ++k) sums.vdw_energy += terms.vdw_energy[k];
+        }
       }
-      const double r = std::sqrt(r2), inv = 1.0 / r;
-      const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
-      const bool touch = h < 0.0;
-      const double dvx = a.pvx[j] - a.pvx[i], dvy = a.pvy[j] - a.pvy[i], dvz = a.pvz[j] - a.pvz[i];
-      const double vn = dvx * nx + dvy * ny + dvz * nz;
-      const ForceEnergy c = a.contact.eval(-h, vn);
-      const ForceEnergy v = a.vdw.eval(h);
-      // Selects, not branches: contact or not is random from one entry to the next.
-      const double f = touch ? c.force : v.force;
-      sums.pair_loss += touch ? a.contact.dissipation_rate(vn) : 0.0;
-      sums.new_contacts += std::uint64_t(touch & !a.was[k]);
-      a.was[k] = touch;
-      if constexpr (kEnergy) {
-        sums.contact_energy += touch ? c.energy : 0.0;
-        sums.vdw_energy += v.energy;
-        sums.contacts += std::uint64_t(touch);
-        sums.max_overlap = std::max(sums.max_overlap, -h);
-      }
-      a.pf[3 * k] = f * nx;
-      a.pf[3 * k + 1] = f * ny;
-      a.pf[3 * k + 2] = f * nz;
     }
-    a.blocks[b] = sums;
-  });
-  clock.lap(timers_.pairs);
+    if (trial == 1 || trial == 2) {
+      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      if (trial == 1) block_trial_[b] = took;
+      else block_vector_[b] = took < block_trial_[b];
+    }
+    inputs.blocks[b] = sums;
+  };
 
-  parallel_for(nblocks, parallel, [&](std::size_t b) {
-    const Inputs a = inputs;
+  auto particles_of_block = [&](std::size_t b) {
+    const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = a.blocks[b];
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
+      // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
+      // groups of four; the padding names the extra entry, whose force is -0.0, and
+      // x + (-0.0) is x for every x: the bits of the plain sum, without a branch.
       double fx = 0, fy = 0, fz = 0;
-      for (std::size_t r = a.inc_first[i]; r < a.inc_first[i + 1]; ++r) {
-        // +pf for i's own entries, -pf for those naming i: x + (-1 * p) is x - p exactly.
-        const std::uint32_t e = a.inc[r];
-        const std::size_t k = e & ~NeighbourList::kReverse;
-        const double sign = e & NeighbourList::kReverse ? -1.0 : 1.0;
-        fx += sign * a.pf[3 * k], fy += sign * a.pf[3 * k + 1], fz += sign * a.pf[3 * k + 2];
-      }
+      static_assert(NeighbourList::kReverse == 1u << 31);
+      for (std::size_t r0 = a.inc_first[i]; r0 < a.inc_first[i + 1]; r0 += NeighbourList::kIncidenceGroup)
+        for (std::size_t r = r0; r < r0 + NeighbourList::kIncidenceGroup; ++r) {
+          const std::uint32_t e = a.inc[r];
+          const std::size_t k = e & ~NeighbourList::kReverse;
+          const double sign = 1.0 - 2.0 * double(e >> 31);  // +1, or -1 with kReverse
+          fx += sign * a.pf[3 * k], fy += sign * a.pf[3 * k + 1], fz += sign * a.pf[3 * k + 2];
+        }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
       const double zi = a.z[i], vzi = a.pvz[i];
@@ -318,8 +469,41 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       }
     }
     a.blocks[b] = sums;
+  };
+
+  // The two passes fused block by block, while the block's data are still in cache: the
+  // forces on a block's particles are complete once the pairs of every block that owns an
+  // entry naming them are done (list_.first_owner_block), which for most blocks is the block
+  // itself or one done just before on the same thread. The others wait for all pairs. Each
+  // block runs pairs then particles into its own sums, so the bits do not depend on the
+  // thread count or on which blocks wait.
+  const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
+  if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0);
+  std::vector<double> chunk_pairs(chunks, 0.0), chunk_particles(chunks, 0.0);
+  PhaseClock clock;
+  parallel_for(chunks, parallel, [&](std::size_t c) {
+    const std::size_t b0 = c * nblocks / chunks, b1 = (c + 1) * nblocks / chunks;
+    PhaseClock block_clock;
+    double pair_time = 0, particle_time = 0;
+    for (std::size_t b = b0; b < b1; ++b) {
+      pairs_of_block(b);
+      block_clock.lap(pair_time);
+      waiting_[b] = list_.first_owner_block(b) < b0;
+      if (!waiting_[b]) particles_of_block(b);
+      block_clock.lap(particle_time);
+    }
+    chunk_pairs[c] = pair_time, chunk_particles[c] = particle_time;
   });
-  clock.lap(timers_.particles);
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
+    if (waiting_[b]) particles_of_block(b);
+  });
+  // The wall time, shared out in proportion to the threads' time in each pass.
+  double pair_time = 0, particle_time = 0, wall_time = 0;
+  for (std::size_t c = 0; c < chunks; ++c) pair_time += chunk_pairs[c], particle_time += chunk_particles[c];
+  clock.lap(wall_time);
+  const double pair_share = pair_time + particle_time > 0 ? pair_time / (pair_time + particle_time) : 0.5;
+  timers_.pairs += pair_share * wall_time;
+  timers_.particles += (1.0 - pair_share) * wall_time;
 }
 
 // Totals of the blocks in block order, then the books: W += dt/2 (P(t) + P(t+dt)), the same

@@ -32,6 +32,14 @@ struct StepTimers {
   double particles = 0;    // reverse sums, walls, second kick
 };
 
+// Which form of the pair loop runs: by default chosen per block (scalar where the branches
+// predict, vector where they would not: see Simulation::evaluate_with), with AVX2 where the
+// CPU has it. Every form gives the same bits (tested); forcing one only changes the speed.
+enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2 };
+PairKernel pair_kernel();
+// Throws std::invalid_argument for vector_avx2 on a CPU without AVX2.
+void set_pair_kernel(PairKernel kernel);
+
 class Simulation {
  public:
   // Builds the initial state the scene asks for (seeded gas or explicit) and evaluates the
@@ -89,8 +97,12 @@ class Simulation {
   // sums of the last evaluation, and their totals.
   std::vector<double> pair_force_;
   std::vector<BlockSums> blocks_;
-  std::vector<double> block_moved_;
-  std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot  // largest squared displacement per block
+  std::vector<double> block_moved_;      // largest squared displacement per block
+  std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
+  std::vector<std::uint8_t> waiting_;    // per block: particle pass after all pairs
+  std::vector<std::uint8_t> block_vector_;  // per block: the vector form of the pair loop is faster
+  std::vector<double> block_trial_;         // per block: seconds of its scalar trial
+  long evaluations_since_build_ = 0;
   BlockSums last_{};
   StepTimers timers_{};
 };

@@ -25,6 +25,33 @@ TEST(Determinism, SameBitsForOneAndTwoThreads) {
   EXPECT_EQ(two, again);
 }
 
+// Every form of the pair loop (scalar, vector at two widths, and the per-block choice between
+// them, which follows timings) gives the same bits, on a gas at phi = 0.26 and one at 0.33.
+TEST(Determinism, PairLoopFormsGiveTheSameBits) {
+  const char* dense =
+      "[particles]\ncount = 1700\n[box]\nsize_d = [16.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
+      "[run]\nseed = 5\n";
+  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic};
+  if (__builtin_cpu_supports("avx2")) forms.push_back(PairKernel::vector_avx2);
+  for (const char* text : {kScene, dense}) {
+    std::vector<std::string> hashes;
+    for (PairKernel form : forms) {
+      set_pair_kernel(form);
+      omp_set_num_threads(2);
+      Simulation sim(test::scene(text));
+      long contacts = 0;
+      for (long k = 0; k < 1500; ++k) {
+        sim.step(k % 100 == 99);
+        if (k % 100 == 99) contacts += sim.thermo().contacts;
+      }
+      EXPECT_GT(contacts, 0) << "the scene must have touching pairs";
+      hashes.push_back(sim.state_hash());
+    }
+    set_pair_kernel(PairKernel::automatic);
+    for (std::size_t f = 1; f < forms.size(); ++f) EXPECT_EQ(hashes[0], hashes[f]) << "form " << f;
+  }
+}
+
 // The golden hash pins the trajectory: it changes only when the physics or the numerics
 // change on purpose (then update it here and say why in the commit).
 TEST(Regression, GoldenStateHash) {
