@@ -479,7 +479,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // thread count or on which blocks wait.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
   if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0);
-  std::vector<double> chunk_pairs(chunks, 0.0), chunk_particles(chunks, 0.0);
+  chunk_pairs_.resize(chunks), chunk_particles_.resize(chunks);  // no allocation after the first step
   PhaseClock clock;
   parallel_for(chunks, parallel, [&](std::size_t c) {
     const std::size_t b0 = c * nblocks / chunks, b1 = (c + 1) * nblocks / chunks;
@@ -492,14 +492,14 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       if (!waiting_[b]) particles_of_block(b);
       block_clock.lap(particle_time);
     }
-    chunk_pairs[c] = pair_time, chunk_particles[c] = particle_time;
+    chunk_pairs_[c] = pair_time, chunk_particles_[c] = particle_time;
   });
   parallel_for(nblocks, parallel, [&](std::size_t b) {
     if (waiting_[b]) particles_of_block(b);
   });
   // The wall time, shared out in proportion to the threads' time in each pass.
   double pair_time = 0, particle_time = 0, wall_time = 0;
-  for (std::size_t c = 0; c < chunks; ++c) pair_time += chunk_pairs[c], particle_time += chunk_particles[c];
+  for (std::size_t c = 0; c < chunks; ++c) pair_time += chunk_pairs_[c], particle_time += chunk_particles_[c];
   clock.lap(wall_time);
   const double pair_share = pair_time + particle_time > 0 ? pair_time / (pair_time + particle_time) : 0.5;
   timers_.pairs += pair_share * wall_time;

@@ -103,6 +103,7 @@ class Simulation {
   std::vector<std::uint8_t> block_vector_;  // per block: the vector form of the pair loop is faster
   std::vector<double> block_trial_;         // per block: seconds of its scalar trial
   long evaluations_since_build_ = 0;
+  std::vector<double> chunk_pairs_, chunk_particles_;  // per thread chunk: seconds in each pass
   BlockSums last_{};
   StepTimers timers_{};
 };
