@@ -10,12 +10,16 @@ namespace {
 // in increasing order.
 int neighbour_cells(int c, int n, bool periodic, int out[3]) {
   int k = 0;
-  for (int o = -1; o <= 1; ++o) {
-    int cc = c + o;
-    if (periodic)
-      cc = (cc + n) % n;
-    else if (cc < 0 || cc >= n)
-      continue;
+  if (n >= 3 || !periodic) {  // distinct cells (fewer at an open end)
+    if (periodic && c == n - 1) out[k++] = 0;
+    if (c > 0) out[k++] = c - 1;
+    out[k++] = c;
+    if (c + 1 < n) out[k++] = c + 1;
+    if (periodic && c == 0) out[k++] = n - 1;
+    return k;
+  }
+  for (int o = -1; o <= 1; ++o) {  // a periodic side of one or two cells
+    const int cc = (c + o + n) % n;
     bool seen = false;
     for (int m = 0; m < k; ++m) seen |= out[m] == cc;
     if (!seen) out[k++] = cc;
@@ -93,32 +97,51 @@ void NeighbourList::build_rows(const State& s) {
   const double lx = box_.lx, ly = box_.ly;
 
   // Appends the partners j > i of i within reach + skin to `out`, in a fixed order: cells by
-  // z, y, x offset, members of a cell by slot. A cell's members are in increasing slot order
-  // (the counting sort is stable), so a cell whose last member is <= i is skipped whole and
-  // the scan of the others starts at the first member > i.
+  // z, y, x offset, members of a cell by slot (the counting sort is stable). Cells adjacent
+  // along x are adjacent in `members`, so each (z, y) row of neighbour cells is one or two
+  // runs of members, scanned without a branch: every candidate is written, and kept when it
+  // is a partner. After a re-ordering along space (`in_cell_order`, the usual case) member p
+  // is slot p, and each run starts past i.
+  const bool in_cell_order = std::is_sorted(members.begin(), members.end());
   auto append_partners = [&](std::uint32_t i, std::vector<std::uint32_t>& out) {
     int cx, cy, cz;
     g.cell_of(x[i], y[i], z[i], cx, cy, cz);
     int ox[3], oy[3], oz[3];
     const int nx = neighbour_cells(cx, g.ncx, true, ox), ny = neighbour_cells(cy, g.ncy, true, oy);
     const int nz = neighbour_cells(cz, g.ncz, false, oz);
-    const double xi = x[i], yi = y[i], zi = z[i];
+    int run_first[3], run_last[3], runs = 0;  // the x cells as runs of consecutive indices
+    for (int c = 0; c < nx; ++c)
+      if (runs > 0 && ox[c] == run_last[runs - 1] + 1) run_last[runs - 1] = ox[c];
+      else run_first[runs] = run_last[runs] = ox[c], ++runs;
+    const std::uint32_t* const past_i = members.data() + i + 1;
+    const std::uint32_t* run_lo[18];
+    const std::uint32_t* run_hi[18];
+    std::size_t candidates = 0;
+    int scans = 0;
     for (int a = 0; a < nz; ++a)
       for (int b = 0; b < ny; ++b)
-        for (int c = 0; c < nx; ++c) {
-          const std::uint32_t cc = g.index(ox[c], oy[b], oz[a]);
-          const std::uint32_t* lo = members.data() + start[cc];
-          const std::uint32_t* const hi = members.data() + start[cc + 1];
-          if (lo == hi || hi[-1] <= i) continue;  // half list: the pair belongs to its lower slot
-          lo = std::upper_bound(lo, hi, i);
-          for (; lo != hi; ++lo) {
-            const std::uint32_t j = *lo;
-            const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
-            const double dy = PeriodicBox::wrap_delta(y[j] - yi, ly);
-            const double dz = z[j] - zi;
-            if (dx * dx + dy * dy + dz * dz < rc2) out.push_back(j);
-          }
+        for (int r = 0; r < runs; ++r) {
+          const std::uint32_t* lo = members.data() + start[g.index(run_first[r], oy[b], oz[a])];
+          const std::uint32_t* const hi = members.data() + start[g.index(run_last[r], oy[b], oz[a]) + 1];
+          if (in_cell_order) lo = std::max(lo, past_i);
+          if (lo >= hi) continue;
+          run_lo[scans] = lo, run_hi[scans] = hi, ++scans;
+          candidates += std::size_t(hi - lo);
         }
+    const double xi = x[i], yi = y[i], zi = z[i];
+    std::size_t kept = out.size();
+    out.resize(kept + candidates);
+    std::uint32_t* const row = out.data();
+    for (int m = 0; m < scans; ++m)
+      for (const std::uint32_t* p = run_lo[m]; p != run_hi[m]; ++p) {
+        const std::uint32_t j = *p;
+        const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
+        const double dy = PeriodicBox::wrap_delta(y[j] - yi, ly);
+        const double dz = z[j] - zi;
+        row[kept] = j;
+        kept += (j > i) & (dx * dx + dy * dy + dz * dz < rc2);  // half list: the lower slot owns it
+      }
+    out.resize(kept);
   };
 
   const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
