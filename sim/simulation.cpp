@@ -96,7 +96,7 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
 // DEM codes use, with the half step made explicit), whose error is O(dt^2 df/dt) per step.
 void Simulation::step(bool with_energy) {
   PhaseClock clock;
-  const double moved_sq = kick_drift();
+  const double moved_sq = next_.ready ? take_drift() : kick_drift();
   ++state_.step;
   walls_ = drive_.at(time());
   clock.lap(timers_.integration);
@@ -145,7 +145,9 @@ void Simulation::wrap_positions() {
 }
 
 // First half kick and drift, and the dashpot predictor; returns the largest squared
-// displacement since the last neighbour-list build.
+// displacement since the last neighbour-list build. The particle pass of each force
+// evaluation does the same for the step after it, into next_ (the same operations on the
+// same numbers, so the same bits): this pass only runs on the first step after a resume.
 double Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
@@ -186,6 +188,17 @@ double Simulation::kick_drift() {
   return worst;
 }
 
+// The first half kick and drift that the last evaluation did ahead (see kick_drift).
+double Simulation::take_drift() {
+  state_.x.swap(next_.x), state_.y.swap(next_.y), state_.z.swap(next_.z);
+  state_.vx.swap(next_.vx), state_.vy.swap(next_.vy), state_.vz.swap(next_.vz);
+  pvx_.swap(next_.pvx), pvy_.swap(next_.pvy), pvz_.swap(next_.pvz);
+  next_.ready = false;
+  double worst = 0;
+  for (double moved : block_moved_) worst = std::max(worst, moved);
+  return worst;
+}
+
 namespace {
 
 // Everything the force loops read. The loops work on a local copy: a store through
@@ -198,6 +211,9 @@ struct ForceInputs {
   const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
   const double *x, *y, *z, *pvx, *pvy, *pvz;
   double *vx, *vy, *vz, *fx, *fy, *fz;
+  const double *rx, *ry, *rz;  // the neighbour list's reference positions
+  double *next_x, *next_y, *next_z, *next_vx, *next_vy, *next_vz, *next_pvx, *next_pvy, *next_pvz;
+  double* block_moved;
   std::uint8_t* wall_touching;
   Simulation::BlockSums* blocks;
   Vdw vdw;
@@ -205,7 +221,8 @@ struct ForceInputs {
   WallLaw wall;
   WallState w;
   double d, reach2, lx, ly;
-  double half;    // dt / 2m: the second half kick, and the dashpots' predictor
+  double dt;
+  double half;    // dt / 2m: the half kicks, and the dashpots' predictor
   double weight;  // m g
   bool kick;      // a step (not the initial evaluation): take the second half kick
 };
@@ -341,6 +358,7 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
   }
   close_books(pass);
   energies_current_ = with_energy;
+  next_.ready = true;
 }
 
 // The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
@@ -349,7 +367,8 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 //              in the pair's entry.
 //   particles: each particle adds the forces of its own entries and subtracts those of the
 //              entries that name it (both in the list's fixed order), adds its walls and
-//              gravity, and takes its second half kick.
+//              gravity, takes its second half kick, and the next step's first half kick and
+//              drift (into next_: the pair loop of other blocks still reads x and v~).
 // The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
 // kick_drift stores (once per particle: a dense plug lists five or more pairs per particle);
 // the initial evaluation uses v(0). Each particle writes only its own slots and entries, and
@@ -360,6 +379,9 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   // One entry more, the incidences' padding: a force of -0.0, which adds nothing.
   if (pair_force_.size() < 3 * list_.entries() + 3) pair_force_.resize(3 * list_.entries() + 3);
+  for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx, &next_.pvy, &next_.pvz})
+    v->resize(n);
+  if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
   std::fill_n(pair_force_.begin() + 3 * list_.padding_entry(), 3, -0.0);
   using Inputs = ForceInputs<Vdw>;
   const Inputs inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
@@ -370,11 +392,15 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       pass == Pass::step ? pvz_.data() : state_.vz.data(),
                       state_.vx.data(), state_.vy.data(), state_.vz.data(),
                       state_.fx.data(), state_.fy.data(), state_.fz.data(),
+                      list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+                      next_.x.data(), next_.y.data(), next_.z.data(),
+                      next_.vx.data(), next_.vy.data(), next_.vz.data(),
+                      next_.pvx.data(), next_.pvy.data(), next_.pvz.data(), block_moved_.data(),
                       state_.wall_touching.data(), blocks_.data(),
                       vdw, derived_.contact, derived_.wall, walls_,
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
-                      0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
+                      scene_.dt, 0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
                       pass == Pass::step};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form: each is timed on one evaluation soon after a neighbour
@@ -421,6 +447,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = a.blocks[b];
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
+    double worst = 0;
     for (std::size_t i = begin; i < end; ++i) {
       // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
       // groups of four; the padding names the extra entry, whose force is -0.0, and
@@ -468,6 +495,21 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         a.vz[i] += a.half * fz;
       }
     }
+    // The next step's first half kick, predictor and drift, as kick_drift does them, while the
+    // block is in cache (a loop of its own: it vectorises, and the one above has no registers
+    // to spare). The max of non-negative numbers is exact in any order.
+#pragma omp simd reduction(max : worst)
+    for (std::size_t i = begin; i < end; ++i) {
+      const double vx = a.vx[i] + a.half * a.fx[i], vy = a.vy[i] + a.half * a.fy[i], vz = a.vz[i] + a.half * a.fz[i];
+      a.next_vx[i] = vx, a.next_vy[i] = vy, a.next_vz[i] = vz;
+      a.next_pvx[i] = vx + a.half * a.fx[i], a.next_pvy[i] = vy + a.half * a.fy[i], a.next_pvz[i] = vz + a.half * a.fz[i];
+      const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy, z = a.z[i] + a.dt * vz;
+      a.next_x[i] = x, a.next_y[i] = y, a.next_z[i] = z;
+      const double dx = x - a.rx[i], dy = y - a.ry[i], dz = z - a.rz[i];
+      const double moved = dx * dx + dy * dy + dz * dz;
+      worst = moved > worst ? moved : worst;
+    }
+    a.block_moved[b] = worst;
     a.blocks[b] = sums;
   };
 

@@ -26,10 +26,10 @@ struct Thermo {
 
 // Wall seconds spent in each phase of the step since construction (for `make bench`).
 struct StepTimers {
-  double integration = 0;  // first kick, drift, books
+  double integration = 0;  // walls, books (and the first kick and drift when not fused)
   double neighbours = 0;   // wrap, spatial order, list rebuild
   double pairs = 0;        // the pair pass
-  double particles = 0;    // reverse sums, walls, second kick
+  double particles = 0;    // reverse sums, walls, second kick, the next first kick and drift
 };
 
 // Which form of the pair loop runs: by default chosen per block (scalar where the branches
@@ -78,6 +78,7 @@ class Simulation {
  private:
   enum class Pass { initial, step };
   double kick_drift();
+  double take_drift();
   void wrap_positions();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
@@ -99,6 +100,13 @@ class Simulation {
   std::vector<BlockSums> blocks_;
   std::vector<double> block_moved_;      // largest squared displacement per block
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
+  // The next step's first half kick and drift, done by the particle pass of the last force
+  // evaluation while its data were in cache (see kick_drift): positions, velocities and
+  // predictor, swapped in by take_drift. `ready` only after an evaluation.
+  struct Drift {
+    std::vector<double> x, y, z, vx, vy, vz, pvx, pvy, pvz;
+    bool ready = false;
+  } next_;
   std::vector<std::uint8_t> waiting_;    // per block: particle pass after all pairs
   std::vector<std::uint8_t> block_vector_;  // per block: the vector form of the pair loop is faster
   std::vector<double> block_trial_;         // per block: seconds of its scalar trial
