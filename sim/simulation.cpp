@@ -232,6 +232,7 @@ struct ForceInputs {
 constexpr std::size_t kPairChunk = 64;
 struct PairTerms {
   double loss[kPairChunk], contact_energy[kPairChunk], vdw_energy[kPairChunk];
+  double touch[kPairChunk];  // 1 where the pair touches, else 0
 };
 
 // The one pair loop, over entries [k0, k1) (pairs i < j): the contact law (h < 0) or the van
@@ -253,6 +254,7 @@ template <class Vdw, bool kEnergy, bool kVector>
   double* __restrict loss = t.loss;
   double* __restrict contact_energy = t.contact_energy;
   double* __restrict vdw_energy = t.vdw_energy;
+  double* __restrict touching = t.touch;
   std::uint64_t new_contacts = 0, contacts = 0;
   double max_overlap = sums.max_overlap;
   auto wrap = [](double d, double l) {
@@ -285,10 +287,15 @@ template <class Vdw, bool kEnergy, bool kVector>
     pf[3 * k + 1] = in_range ? fy : 0.0;
     pf[3 * k + 2] = in_range ? fz : 0.0;
     const double rate = a.contact.dissipation_rate(vn);
-    new_contacts += std::uint64_t(touch & (was[k] == 0));
-    was[k] = touch;
-    if constexpr (kVector) loss[k - k0] = touch ? rate : 0.0;
-    else sums.pair_loss += touch ? rate : 0.0;
+    if constexpr (kVector) {
+      touching[k - k0] = touch ? 1.0 : 0.0;  // the contact flags after the loop: bytes and
+      loss[k - k0] = touch ? rate : 0.0;     // counters here would narrow the vectors
+    } else {
+      new_contacts += std::uint64_t(touch & (was[k] == 0));
+      was[k] = touch;
+      contacts += std::uint64_t(touch);
+      sums.pair_loss += touch ? rate : 0.0;
+    }
     if constexpr (kEnergy) {
       if constexpr (kVector) {
         contact_energy[k - k0] = touch ? c.energy : 0.0;
@@ -297,17 +304,23 @@ template <class Vdw, bool kEnergy, bool kVector>
         sums.contact_energy += touch ? c.energy : 0.0;
         sums.vdw_energy += v.energy;
       }
-      contacts += std::uint64_t(touch);
       max_overlap = std::max(max_overlap, -h);  // max: exact in any order
     }
   };
   if constexpr (kVector) {
-#pragma omp simd reduction(+ : new_contacts, contacts) reduction(max : max_overlap)
+#pragma omp simd reduction(max : max_overlap)
     for (std::size_t k = k0; k < k1; ++k) entry(k);
+    for (std::size_t k = k0; k < k1; ++k) {
+      const bool touch = touching[k - k0] != 0.0;
+      new_contacts += std::uint64_t(touch & (was[k] == 0));
+      was[k] = touch;
+      contacts += std::uint64_t(touch);
+    }
   } else {
     for (std::size_t k = k0; k < k1; ++k) entry(k);
   }
-  sums.new_contacts += new_contacts, sums.contacts += contacts, sums.max_overlap = max_overlap;
+  sums.new_contacts += new_contacts, sums.max_overlap = max_overlap;
+  if constexpr (kEnergy) sums.contacts += contacts;
 }
 
 template <class Vdw, bool kEnergy>
