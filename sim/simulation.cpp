@@ -467,11 +467,12 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       // x + (-0.0) is x for every x: the bits of the plain sum, without a branch.
       double fx = 0, fy = 0, fz = 0;
       static_assert(NeighbourList::kReverse == 1u << 31);
+      static constexpr double kSign[2] = {1.0, -1.0};
       for (std::size_t r0 = a.inc_first[i]; r0 < a.inc_first[i + 1]; r0 += NeighbourList::kIncidenceGroup)
         for (std::size_t r = r0; r < r0 + NeighbourList::kIncidenceGroup; ++r) {
           const std::uint32_t e = a.inc[r];
           const std::size_t k = e & ~NeighbourList::kReverse;
-          const double sign = 1.0 - 2.0 * double(e >> 31);  // +1, or -1 with kReverse
+          const double sign = kSign[e >> 31];  // +1, or -1 with kReverse
           fx += sign * a.pf[3 * k], fy += sign * a.pf[3 * k + 1], fz += sign * a.pf[3 * k + 2];
         }
 
