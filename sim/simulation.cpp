@@ -144,44 +144,74 @@ void Simulation::wrap_positions() {
   }
 }
 
-// First half kick and drift, and the dashpot predictor; returns the largest squared
-// displacement since the last neighbour-list build. The particle pass of each force
-// evaluation does the same for the step after it, into next_ (the same operations on the
-// same numbers, so the same bits): this pass only runs on the first step after a resume.
+namespace {
+
+// Step 1 of Simulation::step for slots [begin, end): the first half kick v' = v + dt/2 f/m,
+// the dashpot predictor v~ = v' + dt/2 f/m and the drift x' = x + dt v' (not wrapped: see
+// wrap_positions), into the *_out arrays, which may be the inputs themselves. Returns the
+// largest squared displacement from the reference positions r of the last neighbour build;
+// the max of non-negative numbers is exact in any order, so vectorising it changes no bit.
+struct DriftArrays {
+  const double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz, *rx, *ry, *rz;
+  double *x_out, *y_out, *z_out, *vx_out, *vy_out, *vz_out, *pvx, *pvy, *pvz;
+  double dt, half;
+};
+
+[[gnu::always_inline]] inline double kick_drift_body(const DriftArrays& in, std::size_t begin, std::size_t end) {
+  const DriftArrays a = in;  // a local copy: the loop's stores cannot alias it
+  double worst = 0;
+#pragma omp simd reduction(max : worst)
+  for (std::size_t i = begin; i < end; ++i) {
+    const double vx = a.vx[i] + a.half * a.fx[i], vy = a.vy[i] + a.half * a.fy[i], vz = a.vz[i] + a.half * a.fz[i];
+    a.pvx[i] = vx + a.half * a.fx[i], a.pvy[i] = vy + a.half * a.fy[i], a.pvz[i] = vz + a.half * a.fz[i];
+    const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy, z = a.z[i] + a.dt * vz;
+    a.vx_out[i] = vx, a.vy_out[i] = vy, a.vz_out[i] = vz;
+    a.x_out[i] = x, a.y_out[i] = y, a.z_out[i] = z;
+    const double dx = x - a.rx[i], dy = y - a.ry[i], dz = z - a.rz[i];
+    const double moved = dx * dx + dy * dy + dz * dz;
+    worst = moved > worst ? moved : worst;
+  }
+  return worst;
+}
+
+using KickDrift = double (*)(const DriftArrays&, std::size_t, std::size_t);
+
+double kick_drift_baseline(const DriftArrays& a, std::size_t begin, std::size_t end) {
+  return kick_drift_body(a, begin, end);
+}
+
+#if defined(__x86_64__) && !defined(__AVX2__)
+[[gnu::target("avx2")]] double kick_drift_avx2(const DriftArrays& a, std::size_t begin, std::size_t end) {
+  return kick_drift_body(a, begin, end);
+}
+#endif
+
+KickDrift kick_drift_block() {
+#if defined(__x86_64__) && !defined(__AVX2__)
+  if (cpu_has_avx2()) return kick_drift_avx2;
+#endif
+  return kick_drift_baseline;
+}
+
+}  // namespace
+
+// Step 1 in place, block by block; returns the largest squared displacement since the last
+// neighbour-list build. The particle pass of each force evaluation does the same for the
+// step after it, into next_ (the same operations on the same numbers, so the same bits):
+// this pass only runs on the first step after a resume.
 double Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
-  struct Arrays {
-    const double *rx, *ry, *rz, *fx, *fy, *fz;
-    double *x, *y, *z, *vx, *vy, *vz, *pvx, *pvy, *pvz, *block_moved;
-  } const arrays{list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                 state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                 state_.x.data(), state_.y.data(), state_.z.data(),
-                 state_.vx.data(), state_.vy.data(), state_.vz.data(),
-                 pvx_.data(), pvy_.data(), pvz_.data(), block_moved_.data()};
-  const double dt = scene_.dt, half = 0.5 * dt / derived_.mass;
+  State& s = state_;
+  const DriftArrays arrays{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+                           s.fx.data(), s.fy.data(), s.fz.data(),
+                           list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+                           s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+                           pvx_.data(), pvy_.data(), pvz_.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
+  const KickDrift kick_drift_of = kick_drift_block();
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
-    const Arrays a = arrays;  // local copies: the loop's stores cannot alias them
-    const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
-    double worst = 0;
-    // The max of non-negative numbers is exact in any order: vectorising it changes no bit.
-#pragma omp simd reduction(max : worst)
-    for (std::size_t i = begin; i < end; ++i) {
-      a.vx[i] += half * a.fx[i];
-      a.vy[i] += half * a.fy[i];
-      a.vz[i] += half * a.fz[i];
-      a.pvx[i] = a.vx[i] + half * a.fx[i];
-      a.pvy[i] = a.vy[i] + half * a.fy[i];
-      a.pvz[i] = a.vz[i] + half * a.fz[i];
-      a.x[i] += dt * a.vx[i];  // not wrapped here: see wrap_positions
-      a.y[i] += dt * a.vy[i];
-      a.z[i] += dt * a.vz[i];
-      const double dx = a.x[i] - a.rx[i], dy = a.y[i] - a.ry[i], dz = a.z[i] - a.rz[i];
-      const double moved = dx * dx + dy * dy + dz * dz;
-      worst = moved > worst ? moved : worst;
-    }
-    a.block_moved[b] = worst;
+    block_moved_[b] = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
   });
   double worst = 0;
   for (std::size_t b = 0; b < nblocks; ++b) worst = std::max(worst, block_moved_[b]);
@@ -211,9 +241,6 @@ struct ForceInputs {
   const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
   const double *x, *y, *z, *pvx, *pvy, *pvz;
   double *vx, *vy, *vz, *fx, *fy, *fz;
-  const double *rx, *ry, *rz;  // the neighbour list's reference positions
-  double *next_x, *next_y, *next_z, *next_vx, *next_vy, *next_vz, *next_pvx, *next_pvy, *next_pvz;
-  double* block_moved;
   std::uint8_t* wall_touching;
   Simulation::BlockSums* blocks;
   Vdw vdw;
@@ -221,7 +248,6 @@ struct ForceInputs {
   WallLaw wall;
   WallState w;
   double d, reach2, lx, ly;
-  double dt;
   double half;    // dt / 2m: the half kicks, and the dashpots' predictor
   double weight;  // m g
   bool kick;      // a step (not the initial evaluation): take the second half kick
@@ -405,15 +431,11 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       pass == Pass::step ? pvz_.data() : state_.vz.data(),
                       state_.vx.data(), state_.vy.data(), state_.vz.data(),
                       state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                      list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                      next_.x.data(), next_.y.data(), next_.z.data(),
-                      next_.vx.data(), next_.vy.data(), next_.vz.data(),
-                      next_.pvx.data(), next_.pvy.data(), next_.pvz.data(), block_moved_.data(),
                       state_.wall_touching.data(), blocks_.data(),
                       vdw, derived_.contact, derived_.wall, walls_,
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
-                      scene_.dt, 0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
+                      0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
                       pass == Pass::step};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form: each is timed on one evaluation soon after a neighbour
@@ -456,11 +478,18 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     inputs.blocks[b] = sums;
   };
 
+  const State& s = state_;
+  const DriftArrays drift{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+                          s.fx.data(), s.fy.data(), s.fz.data(),
+                          list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+                          next_.x.data(), next_.y.data(), next_.z.data(), next_.vx.data(), next_.vy.data(),
+                          next_.vz.data(), next_.pvx.data(), next_.pvy.data(), next_.pvz.data(), scene_.dt,
+                          0.5 * scene_.dt / derived_.mass};
+  const KickDrift kick_drift_of = kick_drift_block();
   auto particles_of_block = [&](std::size_t b) {
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = a.blocks[b];
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
-    double worst = 0;
     for (std::size_t i = begin; i < end; ++i) {
       // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
       // groups of four; the padding names the extra entry, whose force is -0.0, and
@@ -509,21 +538,9 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         a.vz[i] += a.half * fz;
       }
     }
-    // The next step's first half kick, predictor and drift, as kick_drift does them, while the
-    // block is in cache (a loop of its own: it vectorises, and the one above has no registers
-    // to spare). The max of non-negative numbers is exact in any order.
-#pragma omp simd reduction(max : worst)
-    for (std::size_t i = begin; i < end; ++i) {
-      const double vx = a.vx[i] + a.half * a.fx[i], vy = a.vy[i] + a.half * a.fy[i], vz = a.vz[i] + a.half * a.fz[i];
-      a.next_vx[i] = vx, a.next_vy[i] = vy, a.next_vz[i] = vz;
-      a.next_pvx[i] = vx + a.half * a.fx[i], a.next_pvy[i] = vy + a.half * a.fy[i], a.next_pvz[i] = vz + a.half * a.fz[i];
-      const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy, z = a.z[i] + a.dt * vz;
-      a.next_x[i] = x, a.next_y[i] = y, a.next_z[i] = z;
-      const double dx = x - a.rx[i], dy = y - a.ry[i], dz = z - a.rz[i];
-      const double moved = dx * dx + dy * dy + dz * dz;
-      worst = moved > worst ? moved : worst;
-    }
-    a.block_moved[b] = worst;
+    // The next step's first half kick, predictor and drift, into next_, while the block is
+    // in cache (a loop of its own: it vectorises, and the one above has no registers to spare).
+    block_moved_[b] = kick_drift_of(drift, begin, end);
     a.blocks[b] = sums;
   };
 
