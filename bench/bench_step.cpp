@@ -40,6 +40,8 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
   st.counters["share_pairs"] = pairs / all;
   st.counters["share_walls_integration"] = (particles + integration) / all;
   st.counters["share_neighbours"] = neighbours / all;
+  // The threads' mean busy time in the fused force passes over the busiest one's (1: even).
+  st.counters["thread_balance"] = (t1.mean_thread - t0.mean_thread) / (t1.busiest_thread - t0.busiest_thread);
   double listed = 0;
   for (std::size_t i = 0; i < sim.state().size(); ++i) listed += sim.neighbours().count(i);
   st.counters["neighbours_per_particle"] = listed / double(sim.state().size());

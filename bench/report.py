@@ -34,7 +34,7 @@ def main():
         return xs[len(xs) // 2] if len(xs) % 2 else 0.5 * (xs[len(xs) // 2 - 1] + xs[len(xs) // 2])
 
     print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
-          f" {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s}")
+          f" {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s} {'2t balance':>10s}")
     for name in LABEL:
         one, two = table.get((name, 1), []), table.get((name, 2), [])
         if not one:
@@ -42,10 +42,11 @@ def main():
         ns1 = median([r["ns_per_particle_step"] for r in one])
         ns2 = median([r["ns_per_particle_step"] for r in two]) if two else float("nan")
         pick = lambda key: median([r[key] for r in one])
+        balance = median([r["thread_balance"] for r in two]) if two else float("nan")
         print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {ns1 / ns2:5.2f} "
               f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
-              f"{100 * pick('share_walls_integration'):8.0f}% {100 * pick('share_neighbours'):4.0f}%")
+              f"{100 * pick('share_walls_integration'):8.0f}% {100 * pick('share_neighbours'):4.0f}% {balance:10.2f}")
     print(f"(medians of {reps} repetitions; output: none on steps that write nothing)")
 
 

@@ -550,12 +550,25 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // itself or one done just before on the same thread. The others wait for all pairs. Each
   // block runs pairs then particles into its own sums, so the bits do not depend on the
   // thread count or on which blocks wait.
+  // Each thread takes a run of blocks of about equal estimated cost (7 units per listed pair,
+  // 6 per particle: their costs in the two passes on the bench scenes) rather than of equal
+  // count: a plug, or the denser gas at the bottom wall, puts more pairs in some blocks.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
   if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0);
   chunk_pairs_.resize(chunks), chunk_particles_.resize(chunks);  // no allocation after the first step
+  chunk_first_.resize(chunks + 1);
+  const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
+    const std::size_t end = std::min(n, b * kSumBlock);
+    return 7.0 * double(inputs.first[end]) + 6.0 * double(end);
+  };
+  for (std::size_t c = 0, b = 0; c <= chunks; ++c) {
+    const double share = cost_below(nblocks) * double(c) / double(chunks);
+    while (b < nblocks && cost_below(b) < share) ++b;
+    chunk_first_[c] = c == chunks ? nblocks : b;
+  }
   PhaseClock clock;
   parallel_for(chunks, parallel, [&](std::size_t c) {
-    const std::size_t b0 = c * nblocks / chunks, b1 = (c + 1) * nblocks / chunks;
+    const std::size_t b0 = chunk_first_[c], b1 = chunk_first_[c + 1];
     PhaseClock block_clock;
     double pair_time = 0, particle_time = 0;
     for (std::size_t b = b0; b < b1; ++b) {
@@ -572,7 +585,13 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   });
   // The wall time, shared out in proportion to the threads' time in each pass.
   double pair_time = 0, particle_time = 0, wall_time = 0;
-  for (std::size_t c = 0; c < chunks; ++c) pair_time += chunk_pairs_[c], particle_time += chunk_particles_[c];
+  double busiest = 0;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    pair_time += chunk_pairs_[c], particle_time += chunk_particles_[c];
+    busiest = std::max(busiest, chunk_pairs_[c] + chunk_particles_[c]);
+  }
+  timers_.busiest_thread += busiest;
+  timers_.mean_thread += (pair_time + particle_time) / double(chunks);
   clock.lap(wall_time);
   const double pair_share = pair_time + particle_time > 0 ? pair_time / (pair_time + particle_time) : 0.5;
   timers_.pairs += pair_share * wall_time;

@@ -30,6 +30,9 @@ struct StepTimers {
   double neighbours = 0;   // wrap, spatial order, list rebuild
   double pairs = 0;        // the pair pass
   double particles = 0;    // reverse sums, walls, second kick, the next first kick and drift
+  // Of the fused passes: the busiest thread's seconds and the threads' mean, summed over
+  // steps (their ratio is the load balance; the waiting blocks are not counted).
+  double busiest_thread = 0, mean_thread = 0;
 };
 
 // Which form of the pair loop runs: by default chosen per block (scalar where the branches
@@ -112,6 +115,7 @@ class Simulation {
   std::vector<double> block_trial_;         // per block: seconds of its scalar trial
   long evaluations_since_build_ = 0;
   std::vector<double> chunk_pairs_, chunk_particles_;  // per thread chunk: seconds in each pass
+  std::vector<std::size_t> chunk_first_;              // per thread chunk: its first block
   BlockSums last_{};
   StepTimers timers_{};
 };
