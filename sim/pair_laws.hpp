@@ -43,7 +43,7 @@ struct VdwShifted {
     const double s = 1.0 / ((h > 0.0 ? h : 0.0) + offset);
     const bool inside = h <= cutoff;
     const double attraction = prefactor * s * s, well = -prefactor * (s - 1.0 / (cutoff + offset));
-    return {(h > 0.0) & inside ? attraction : 0.0, inside ? well : 0.0};
+    return {((h > 0.0) & inside) ? attraction : 0.0, inside ? well : 0.0};
   }
 };
 
@@ -62,7 +62,7 @@ struct VdwHamaker {
     const double plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > 0.0 ? h : 0.0) - saturation);
     const double well = -prefactor * (1.0 / hs - tail);
     const double energy = !inside ? 0.0 : h > saturation ? well : plateau;
-    return {(h > 0.0) & inside ? attraction : 0.0, energy};
+    return {((h > 0.0) & inside) ? attraction : 0.0, energy};
   }
 };
 

@@ -409,7 +409,7 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 //              gravity, takes its second half kick, and the next step's first half kick and
 //              drift (into next_: the pair loop of other blocks still reads x and v~).
 // The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
-// kick_drift stores (once per particle: a dense plug lists five or more pairs per particle);
+// step 1 stores (once per particle: a dense plug lists five or more pairs per particle);
 // the initial evaluation uses v(0). Each particle writes only its own slots and entries, and
 // the losses, powers and counts are summed per block in slot and entry order: the bits do not
 // depend on the thread count.
