@@ -148,21 +148,30 @@ namespace {
 
 // Step 1 of Simulation::step for slots [begin, end): the first half kick v' = v + dt/2 f/m,
 // the dashpot predictor v~ = v' + dt/2 f/m and the drift x' = x + dt v' (not wrapped: see
-// wrap_positions), into the *_out arrays, which may be the inputs themselves. Returns the
-// largest squared displacement from the reference positions r of the last neighbour build;
-// the max of non-negative numbers is exact in any order, so vectorising it changes no bit.
+// wrap_positions), into the *_out arrays, which may be the inputs themselves. With
+// kSecondKick (the particle pass of a step, which does this for the next step) the previous
+// step's second half kick v += dt/2 f/m comes first, into v_now. Returns the largest squared
+// displacement from the reference positions r of the last neighbour build; the max of
+// non-negative numbers is exact in any order, so vectorising it changes no bit.
 struct DriftArrays {
   const double *x, *y, *z, *vx, *vy, *vz, *fx, *fy, *fz, *rx, *ry, *rz;
+  double *vx_now, *vy_now, *vz_now;
   double *x_out, *y_out, *z_out, *vx_out, *vy_out, *vz_out, *pvx, *pvy, *pvz;
   double dt, half;
 };
 
+template <bool kSecondKick>
 [[gnu::always_inline]] inline double kick_drift_body(const DriftArrays& in, std::size_t begin, std::size_t end) {
   const DriftArrays a = in;  // a local copy: the loop's stores cannot alias it
   double worst = 0;
 #pragma omp simd reduction(max : worst)
   for (std::size_t i = begin; i < end; ++i) {
-    const double vx = a.vx[i] + a.half * a.fx[i], vy = a.vy[i] + a.half * a.fy[i], vz = a.vz[i] + a.half * a.fz[i];
+    double vx = a.vx[i], vy = a.vy[i], vz = a.vz[i];
+    if constexpr (kSecondKick) {
+      vx += a.half * a.fx[i], vy += a.half * a.fy[i], vz += a.half * a.fz[i];
+      a.vx_now[i] = vx, a.vy_now[i] = vy, a.vz_now[i] = vz;
+    }
+    vx += a.half * a.fx[i], vy += a.half * a.fy[i], vz += a.half * a.fz[i];
     a.pvx[i] = vx + a.half * a.fx[i], a.pvy[i] = vy + a.half * a.fy[i], a.pvz[i] = vz + a.half * a.fz[i];
     const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy, z = a.z[i] + a.dt * vz;
     a.vx_out[i] = vx, a.vy_out[i] = vy, a.vz_out[i] = vz;
@@ -176,21 +185,24 @@ struct DriftArrays {
 
 using KickDrift = double (*)(const DriftArrays&, std::size_t, std::size_t);
 
+template <bool kSecondKick>
 double kick_drift_baseline(const DriftArrays& a, std::size_t begin, std::size_t end) {
-  return kick_drift_body(a, begin, end);
+  return kick_drift_body<kSecondKick>(a, begin, end);
 }
 
 #if defined(__x86_64__) && !defined(__AVX2__)
+template <bool kSecondKick>
 [[gnu::target("avx2")]] double kick_drift_avx2(const DriftArrays& a, std::size_t begin, std::size_t end) {
-  return kick_drift_body(a, begin, end);
+  return kick_drift_body<kSecondKick>(a, begin, end);
 }
 #endif
 
+template <bool kSecondKick>
 KickDrift kick_drift_block() {
 #if defined(__x86_64__) && !defined(__AVX2__)
-  if (cpu_has_avx2()) return kick_drift_avx2;
+  if (cpu_has_avx2()) return kick_drift_avx2<kSecondKick>;
 #endif
-  return kick_drift_baseline;
+  return kick_drift_baseline<kSecondKick>;
 }
 
 }  // namespace
@@ -207,9 +219,10 @@ double Simulation::kick_drift() {
   const DriftArrays arrays{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                            s.fx.data(), s.fy.data(), s.fz.data(),
                            list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+                           nullptr, nullptr, nullptr,
                            s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                            pvx_.data(), pvy_.data(), pvz_.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
-  const KickDrift kick_drift_of = kick_drift_block();
+  const KickDrift kick_drift_of = kick_drift_block<false>();
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
     block_moved_[b] = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
   });
@@ -248,9 +261,7 @@ struct ForceInputs {
   WallLaw wall;
   WallState w;
   double d, reach2, lx, ly;
-  double half;    // dt / 2m: the half kicks, and the dashpots' predictor
   double weight;  // m g
-  bool kick;      // a step (not the initial evaluation): take the second half kick
 };
 
 // The vector form of the pair loop runs over chunks of a block's entries, and what must be
@@ -435,8 +446,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       vdw, derived_.contact, derived_.wall, walls_,
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
-                      0.5 * scene_.dt / derived_.mass, derived_.mass * scene_.gravity,
-                      pass == Pass::step};
+                      derived_.mass * scene_.gravity};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form: each is timed on one evaluation soon after a neighbour
   // rebuild (the second and third), and the faster runs until the next rebuild. Where a
@@ -478,14 +488,15 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     inputs.blocks[b] = sums;
   };
 
-  const State& s = state_;
+  State& s = state_;
   const DriftArrays drift{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                           s.fx.data(), s.fy.data(), s.fz.data(),
                           list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                          next_.x.data(), next_.y.data(), next_.z.data(), next_.vx.data(), next_.vy.data(),
+                          s.vx.data(), s.vy.data(), s.vz.data(), next_.x.data(), next_.y.data(), next_.z.data(), next_.vx.data(), next_.vy.data(),
                           next_.vz.data(), next_.pvx.data(), next_.pvy.data(), next_.pvz.data(), scene_.dt,
                           0.5 * scene_.dt / derived_.mass};
-  const KickDrift kick_drift_of = kick_drift_block();
+  // A step's second half kick (not at the initial evaluation), then the next step's first.
+  const KickDrift kick_drift_of = pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
   auto particles_of_block = [&](std::size_t b) {
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = a.blocks[b];
@@ -532,14 +543,9 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       a.wall_touching[i] = wall_now;
       fz += f_wall - a.weight;
       a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
-      if (a.kick) {
-        a.vx[i] += a.half * fx;
-        a.vy[i] += a.half * fy;
-        a.vz[i] += a.half * fz;
-      }
     }
-    // The next step's first half kick, predictor and drift, into next_, while the block is
-    // in cache (a loop of its own: it vectorises, and the one above has no registers to spare).
+    // The second half kick, and the next step's first half kick, predictor and drift into
+    // next_, while the block is in cache (a loop of its own: it vectorises).
     block_moved_[b] = kick_drift_of(drift, begin, end);
     a.blocks[b] = sums;
   };
