@@ -553,25 +553,38 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // The two passes fused block by block, while the block's data are still in cache: the
   // forces on a block's particles are complete once the pairs of every block that owns an
   // entry naming them are done (list_.first_owner_block), which for most blocks is the block
-  // itself or one done just before on the same thread. The others wait for all pairs. Each
-  // block runs pairs then particles into its own sums, so the bits do not depend on the
-  // thread count or on which blocks wait.
+  // itself or one done just before on the same thread. The others, the first few blocks of
+  // each thread's run, wait: the thread before takes them at the end of its run, when the
+  // pairs they need (its own last ones and the first ones of the next run) are done, as they
+  // almost always are by then (pairs_done_ holds, per block, the evaluation whose pairs are
+  // done); the rest wait for all pairs. Each block runs pairs then particles into its own
+  // sums, so the bits do not depend on the thread count or on which thread runs a block.
   // Each thread takes a run of blocks of about equal estimated cost (7 units per listed pair,
   // 6 per particle: their costs in the two passes on the bench scenes) rather than of equal
-  // count: a plug, or the denser gas at the bottom wall, puts more pairs in some blocks.
+  // count (a plug, or the denser gas at the bottom wall, puts more pairs in some blocks),
+  // counting the waiting blocks' particles to the thread before.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
-  if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0);
+  if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0), taken_.assign(nblocks, 0), pairs_done_.assign(nblocks, 0);
   chunk_pairs_.resize(chunks), chunk_particles_.resize(chunks);  // no allocation after the first step
-  chunk_first_.resize(chunks + 1);
+  chunk_first_.resize(chunks + 2);
   const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
     const std::size_t end = std::min(n, b * kSumBlock);
     return 7.0 * double(inputs.first[end]) + 6.0 * double(end);
   };
-  for (std::size_t c = 0, b = 0; c <= chunks; ++c) {
-    const double share = cost_below(nblocks) * double(c) / double(chunks);
-    while (b < nblocks && cost_below(b) < share) ++b;
-    chunk_first_[c] = c == chunks ? nblocks : b;
+  const auto waits = [&](std::size_t b, std::size_t run_first) { return list_.first_owner_block(b) < run_first; };
+  for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
+    std::size_t b = 0;
+    for (std::size_t c = 0; c <= chunks; ++c) {
+      double share = cost_below(nblocks) * double(c) / double(chunks);
+      if (round == 1 && c > 0 && c < chunks)
+        for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
+          share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);
+      while (b < nblocks && cost_below(b) < share) ++b;
+      chunk_first_[c] = c == chunks ? nblocks : std::max(b, c > 0 ? chunk_first_[c - 1] : 0);
+    }
   }
+  chunk_first_[chunks + 1] = nblocks;
+  const long stamp = ++evaluations_;
   PhaseClock clock;
   parallel_for(chunks, parallel, [&](std::size_t c) {
     const std::size_t b0 = chunk_first_[c], b1 = chunk_first_[c + 1];
@@ -579,16 +592,29 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     double pair_time = 0, particle_time = 0;
     for (std::size_t b = b0; b < b1; ++b) {
       pairs_of_block(b);
+      __atomic_store_n(&pairs_done_[b], stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
       block_clock.lap(pair_time);
-      waiting_[b] = list_.first_owner_block(b) < b0;
+      waiting_[b] = waits(b, b0);
       if (!waiting_[b]) particles_of_block(b);
       block_clock.lap(particle_time);
     }
+    for (std::size_t b = b1; b < chunk_first_[c + 2]; ++b) {  // the next run's waiting blocks
+      if (!waits(b, b1)) continue;
+      bool ready = true;
+      for (std::size_t d = list_.first_owner_block(b); d <= b && ready; ++d)
+        ready = __atomic_load_n(&pairs_done_[d], __ATOMIC_ACQUIRE) == stamp;
+      taken_[b] = ready;
+      if (ready) particles_of_block(b);
+    }
+    block_clock.lap(particle_time);
     chunk_pairs_[c] = pair_time, chunk_particles_[c] = particle_time;
   });
-  parallel_for(nblocks, parallel, [&](std::size_t b) {
-    if (waiting_[b]) particles_of_block(b);
-  });
+  bool left = false;
+  for (std::size_t b = 0; b < nblocks; ++b) left |= waiting_[b] && !taken_[b];
+  if (left)
+    parallel_for(nblocks, parallel, [&](std::size_t b) {
+      if (waiting_[b] && !taken_[b]) particles_of_block(b);
+    });
   // The wall time, shared out in proportion to the threads' time in each pass.
   double pair_time = 0, particle_time = 0, wall_time = 0;
   double busiest = 0;

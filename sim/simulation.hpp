@@ -110,7 +110,10 @@ class Simulation {
     std::vector<double> x, y, z, vx, vy, vz, pvx, pvy, pvz;
     bool ready = false;
   } next_;
-  std::vector<std::uint8_t> waiting_;    // per block: particle pass after all pairs
+  std::vector<std::uint8_t> waiting_;    // per block: its particles wait for another thread's pairs
+  std::vector<std::uint8_t> taken_;      // per waiting block: taken by the thread before
+  std::vector<long> pairs_done_;         // per block: the evaluation whose pairs are done
+  long evaluations_ = 0;
   std::vector<std::uint8_t> block_vector_;  // per block: the vector form of the pair loop is faster
   std::vector<double> block_trial_;         // per block: seconds of its scalar trial
   long evaluations_since_build_ = 0;

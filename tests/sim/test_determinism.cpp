@@ -25,6 +25,14 @@ TEST(Determinism, SameBitsForOneAndTwoThreads) {
   EXPECT_EQ(two, again);
 }
 
+// More threads than cores, and runs of one or two blocks (8 blocks in all): the waiting blocks
+// are taken by the thread before, or, where their pairs span several runs, after all pairs.
+TEST(Determinism, SameBitsForThreeAndFiveThreads) {
+  const std::string one = hash_after(1, 1000);
+  EXPECT_EQ(one, hash_after(3, 1000));
+  EXPECT_EQ(one, hash_after(5, 1000));
+}
+
 // Every form of the pair loop (scalar, vector at two widths, and the per-block choice between
 // them, which follows timings) gives the same bits, on a gas at phi = 0.26 and one at 0.33.
 TEST(Determinism, PairLoopFormsGiveTheSameBits) {
