@@ -31,7 +31,7 @@ struct StepTimers {
   double pairs = 0;        // the pair pass
   double particles = 0;    // reverse sums, walls, second kick, the next first kick and drift
   // Of the fused passes: the busiest thread's seconds and the threads' mean, summed over
-  // steps (their ratio is the load balance; the waiting blocks are not counted).
+  // steps (their ratio is the load balance; blocks left to wait for all pairs are not counted).
   double busiest_thread = 0, mean_thread = 0;
 };
 
