@@ -50,12 +50,13 @@ class NeighbourList {
   const std::uint32_t* partners() const { return list_.data(); }
   // Every entry that concerns i, in force-summation order: its own entries (i is the lower
   // slot), then the reverse ones (i is the partner) with kReverse set, then copies of
-  // padding_entry() up to a multiple of kIncidenceGroup: [incidence_offsets()[i],
+  // padding_entry() up to a multiple of incidence_group(): [incidence_offsets()[i],
   // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two, in
   // groups of fixed length (a gas particle has 0 to 7 at random, and a loop that ends at a
-  // random count mispredicts its exit every time).
+  // random count mispredicts its exit every time): 4, or 2 where the particles have fewer
+  // than two on average (a dilute gas, where most of a group of four would be padding).
   static constexpr std::uint32_t kReverse = 0x80000000u;
-  static constexpr std::size_t kIncidenceGroup = 4;
+  std::size_t incidence_group() const { return incidence_group_; }
   // The entry index one past the last: per-entry arrays hold a neutral element there.
   std::uint32_t padding_entry() const { return std::uint32_t(list_.size()); }
   const std::uint32_t* incidence_offsets() const { return incidence_offset_.data(); }
@@ -96,6 +97,7 @@ class NeighbourList {
   std::vector<std::uint32_t> offset_, list_;
   std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
   std::vector<std::uint32_t> incidence_offset_, incidence_;
+  std::size_t incidence_group_ = 4;
   std::vector<std::size_t> first_owner_block_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "sim/error.hpp"
 #include "sim/hash.hpp"
@@ -497,19 +498,20 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                           0.5 * scene_.dt / derived_.mass};
   // A step's second half kick (not at the initial evaluation), then the next step's first.
   const KickDrift kick_drift_of = pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
-  auto particles_of_block = [&](std::size_t b) {
+  auto particles_of_block_in_groups = [&](std::size_t b, auto group) {
+    constexpr std::size_t kGroup = decltype(group)::value;
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = a.blocks[b];
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
       // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
-      // groups of four; the padding names the extra entry, whose force is -0.0, and
-      // x + (-0.0) is x for every x: the bits of the plain sum, without a branch.
+      // groups of kGroup (2 or 4, as the list chose); the padding names the extra entry, whose
+      // force is -0.0, and x + (-0.0) is x for every x: the bits of the plain sum, no branch.
       double fx = 0, fy = 0, fz = 0;
       static_assert(NeighbourList::kReverse == 1u << 31);
       static constexpr double kSign[2] = {1.0, -1.0};
-      for (std::size_t r0 = a.inc_first[i]; r0 < a.inc_first[i + 1]; r0 += NeighbourList::kIncidenceGroup)
-        for (std::size_t r = r0; r < r0 + NeighbourList::kIncidenceGroup; ++r) {
+      for (std::size_t r0 = a.inc_first[i]; r0 < a.inc_first[i + 1]; r0 += kGroup)
+        for (std::size_t r = r0; r < r0 + kGroup; ++r) {
           const std::uint32_t e = a.inc[r];
           const std::size_t k = e & ~NeighbourList::kReverse;
           const double sign = kSign[e >> 31];  // +1, or -1 with kReverse
@@ -548,6 +550,11 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     // next_, while the block is in cache (a loop of its own: it vectorises).
     block_moved_[b] = kick_drift_of(drift, begin, end);
     a.blocks[b] = sums;
+  };
+  const bool groups_of_two = list_.incidence_group() == 2;
+  auto particles_of_block = [&](std::size_t b) {
+    groups_of_two ? particles_of_block_in_groups(b, std::integral_constant<std::size_t, 2>{})
+                  : particles_of_block_in_groups(b, std::integral_constant<std::size_t, 4>{});
   };
 
   // The two passes fused block by block, while the block's data are still in cache: the

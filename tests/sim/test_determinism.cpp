@@ -33,6 +33,23 @@ TEST(Determinism, SameBitsForThreeAndFiveThreads) {
   EXPECT_EQ(one, hash_after(5, 1000));
 }
 
+// A dilute gas (phi = 0.09, about one incidence per particle) sums its incidences in groups
+// of two instead of four: the same bits for 1 and 2 threads.
+TEST(Determinism, DiluteGasInGroupsOfTwo) {
+  const char* dilute =
+      "[particles]\ncount = 1200\n[box]\nsize_d = [40.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
+      "[run]\nseed = 3\n";
+  std::vector<std::string> hashes;
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Simulation sim(test::scene(dilute));
+    for (long k = 0; k < 1500; ++k) sim.step(k % 100 == 99);
+    EXPECT_EQ(sim.neighbours().incidence_group(), 2u);
+    hashes.push_back(sim.state_hash());
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
 // Every form of the pair loop (scalar, vector at two widths, and the per-block choice between
 // them, which follows timings) gives the same bits, on a gas at phi = 0.26 and one at 0.33.
 TEST(Determinism, PairLoopFormsGiveTheSameBits) {
