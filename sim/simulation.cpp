@@ -254,7 +254,7 @@ struct ForceInputs {
   double* pf;         // per entry: the force on its lower slot
   const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
   const double *x, *y, *z, *pvx, *pvy, *pvz;
-  double *vx, *vy, *vz, *fx, *fy, *fz;
+  double *fx, *fy, *fz;
   std::uint8_t* wall_touching;
   Simulation::BlockSums* blocks;
   Vdw vdw;
@@ -441,7 +441,6 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       pass == Pass::step ? pvx_.data() : state_.vx.data(),
                       pass == Pass::step ? pvy_.data() : state_.vy.data(),
                       pass == Pass::step ? pvz_.data() : state_.vz.data(),
-                      state_.vx.data(), state_.vy.data(), state_.vz.data(),
                       state_.fx.data(), state_.fy.data(), state_.fz.data(),
                       state_.wall_touching.data(), blocks_.data(),
                       vdw, derived_.contact, derived_.wall, walls_,
