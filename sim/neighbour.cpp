@@ -204,8 +204,8 @@ void NeighbourList::build_reverse() {
     reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
   owner_.resize(list_.size());
   incidence_offset_.assign(n + 1, 0);
-  // 2 incidences per entry: groups of 2 where that is fewer than 2 per particle.
-  const std::size_t group = incidence_group_ = 2 * list_.size() < 2 * n ? 2 : 4;
+  // Two incidences per entry: groups of 2 where that makes fewer than 2 per particle.
+  const std::size_t group = incidence_group_ = list_.size() < n ? 2 : 4;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t count = (offset_[i + 1] - offset_[i]) + (reverse_offset_[i + 1] - reverse_offset_[i]);
     incidence_offset_[i + 1] = std::uint32_t(incidence_offset_[i] + (count + group - 1) / group * group);

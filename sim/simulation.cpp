@@ -97,7 +97,9 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
 // DEM codes use, with the half step made explicit), whose error is O(dt^2 df/dt) per step.
 void Simulation::step(bool with_energy) {
   PhaseClock clock;
-  const double moved_sq = next_.ready ? take_drift() : kick_drift();
+  next_.ready ? take_drift() : kick_drift();  // either leaves each block's largest move
+  double moved_sq = 0;
+  for (double moved : block_moved_) moved_sq = std::max(moved_sq, moved);
   ++state_.step;
   walls_ = drive_.at(time());
   clock.lap(timers_.integration);
@@ -208,11 +210,11 @@ KickDrift kick_drift_block() {
 
 }  // namespace
 
-// Step 1 in place, block by block; returns the largest squared displacement since the last
-// neighbour-list build. The particle pass of each force evaluation does the same for the
+// Step 1 in place, block by block, with each block's largest squared displacement since the
+// last neighbour-list build in block_moved_. The particle pass of each force evaluation does the same for the
 // step after it, into next_ (the same operations on the same numbers, so the same bits):
 // this pass only runs on the first step after a resume.
-double Simulation::kick_drift() {
+void Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
@@ -227,20 +229,14 @@ double Simulation::kick_drift() {
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
     block_moved_[b] = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
   });
-  double worst = 0;
-  for (std::size_t b = 0; b < nblocks; ++b) worst = std::max(worst, block_moved_[b]);
-  return worst;
 }
 
 // The first half kick and drift that the last evaluation did ahead (see kick_drift).
-double Simulation::take_drift() {
+void Simulation::take_drift() {
   state_.x.swap(next_.x), state_.y.swap(next_.y), state_.z.swap(next_.z);
   state_.vx.swap(next_.vx), state_.vy.swap(next_.vy), state_.vz.swap(next_.vz);
   pvx_.swap(next_.pvx), pvy_.swap(next_.pvy), pvz_.swap(next_.pvz);
   next_.ready = false;
-  double worst = 0;
-  for (double moved : block_moved_) worst = std::max(worst, moved);
-  return worst;
 }
 
 namespace {
@@ -449,10 +445,10 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       derived_.mass * scene_.gravity};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form: each is timed on one evaluation soon after a neighbour
-  // rebuild (the second and third), and the faster runs until the next rebuild. Where a
-  // block's pairs touch or not in a pattern the branch predictor learns (an ordered plug, a
-  // gas), the scalar form wins; where they do not (an amorphous plug), the vector form. The
-  // forms give the same bits, so the choice, timing noise and all, changes only the speed.
+  // rebuild (the second and third), and the faster runs until the next rebuild. With AVX2
+  // the vector form wins almost everywhere; with SSE2 only, the scalar form wins where the
+  // branches predict (a dilute gas). The forms give the same bits, so the choice, timing
+  // noise and all, changes only the speed.
   const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, false>;
   const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
   const PairKernel forced = pair_kernel();
@@ -465,7 +461,8 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     const std::size_t begin = inputs.first[b * kSumBlock], end = inputs.first[std::min(n, (b + 1) * kSumBlock)];
     const bool use_vector = forced == PairKernel::automatic ? (trial == 1 ? false : trial == 2 ? true : block_vector_[b] != 0)
                                                             : forced != PairKernel::scalar;
-    const auto started = std::chrono::steady_clock::now();
+    const bool timed = trial == 1 || trial == 2;
+    const auto started = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     if (!use_vector) {
       scalar(inputs, begin, end, sums, terms);
     } else {
@@ -480,7 +477,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         }
       }
     }
-    if (trial == 1 || trial == 2) {
+    if (timed) {
       const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (trial == 1) block_trial_[b] = took;
       else block_vector_[b] = took < block_trial_[b];

@@ -80,8 +80,8 @@ class Simulation {
 
  private:
   enum class Pass { initial, step };
-  double kick_drift();
-  double take_drift();
+  void kick_drift();
+  void take_drift();
   void wrap_positions();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
