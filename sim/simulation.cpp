@@ -99,7 +99,7 @@ void Simulation::step(bool with_energy) {
   PhaseClock clock;
   next_.ready ? take_drift() : kick_drift();  // either leaves each block's largest move
   double moved_sq = 0;
-  for (double moved : block_moved_) moved_sq = std::max(moved_sq, moved);
+  for (const Block& b : blocks_) moved_sq = std::max(moved_sq, b.moved);
   ++state_.step;
   walls_ = drive_.at(time());
   clock.lap(timers_.integration);
@@ -211,12 +211,11 @@ KickDrift kick_drift_block() {
 }  // namespace
 
 // Step 1 in place, block by block, with each block's largest squared displacement since the
-// last neighbour-list build in block_moved_. The particle pass of each force evaluation does the same for the
+// last neighbour-list build in blocks_[b].moved. The particle pass of each force evaluation does the same for the
 // step after it, into next_ (the same operations on the same numbers, so the same bits):
 // this pass only runs on the first step after a resume.
 void Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
   State& s = state_;
   const DriftArrays arrays{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
@@ -227,7 +226,7 @@ void Simulation::kick_drift() {
                            pvx_.data(), pvy_.data(), pvz_.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
   const KickDrift kick_drift_of = kick_drift_block<false>();
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
-    block_moved_[b] = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
+    blocks_[b].moved = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
   });
 }
 
@@ -252,7 +251,6 @@ struct ForceInputs {
   const double *x, *y, *z, *pvx, *pvy, *pvz;
   double *fx, *fy, *fz;
   std::uint8_t* wall_touching;
-  Simulation::BlockSums* blocks;
   Vdw vdw;
   ContactLaw contact;
   WallLaw wall;
@@ -428,7 +426,6 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   if (pair_force_.size() < 3 * list_.entries() + 3) pair_force_.resize(3 * list_.entries() + 3);
   for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx, &next_.pvy, &next_.pvz})
     v->resize(n);
-  if (block_moved_.size() != nblocks) block_moved_.resize(nblocks);
   std::fill_n(pair_force_.begin() + 3 * list_.padding_entry(), 3, -0.0);
   using Inputs = ForceInputs<Vdw>;
   const Inputs inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
@@ -438,7 +435,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       pass == Pass::step ? pvy_.data() : state_.vy.data(),
                       pass == Pass::step ? pvz_.data() : state_.vz.data(),
                       state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                      state_.wall_touching.data(), blocks_.data(),
+                      state_.wall_touching.data(),
                       vdw, derived_.contact, derived_.wall, walls_,
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
@@ -452,14 +449,13 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, false>;
   const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
   const PairKernel forced = pair_kernel();
-  if (block_vector_.size() != nblocks) block_vector_.assign(nblocks, 0), block_trial_.assign(nblocks, 0.0);
   const long trial = forced == PairKernel::automatic ? evaluations_since_build_ : 0;
   ++evaluations_since_build_;
   auto pairs_of_block = [&](std::size_t b) {
     BlockSums sums;
     PairTerms terms;
     const std::size_t begin = inputs.first[b * kSumBlock], end = inputs.first[std::min(n, (b + 1) * kSumBlock)];
-    const bool use_vector = forced == PairKernel::automatic ? (trial == 1 ? false : trial == 2 ? true : block_vector_[b] != 0)
+    const bool use_vector = forced == PairKernel::automatic ? (trial == 1 ? false : trial == 2 ? true : blocks_[b].vector != 0)
                                                             : forced != PairKernel::scalar;
     const bool timed = trial == 1 || trial == 2;
     const auto started = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
@@ -479,10 +475,10 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     }
     if (timed) {
       const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      if (trial == 1) block_trial_[b] = took;
-      else block_vector_[b] = took < block_trial_[b];
+      if (trial == 1) blocks_[b].scalar_seconds = took;
+      else blocks_[b].vector = took < blocks_[b].scalar_seconds;
     }
-    inputs.blocks[b] = sums;
+    blocks_[b].sums = sums;
   };
 
   State& s = state_;
@@ -497,7 +493,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   auto particles_of_block_in_groups = [&](std::size_t b, auto group) {
     constexpr std::size_t kGroup = decltype(group)::value;
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
-    BlockSums sums = a.blocks[b];
+    BlockSums sums = blocks_[b].sums;
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
       // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
@@ -544,8 +540,8 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     }
     // The second half kick, and the next step's first half kick, predictor and drift into
     // next_, while the block is in cache (a loop of its own: it vectorises).
-    block_moved_[b] = kick_drift_of(drift, begin, end);
-    a.blocks[b] = sums;
+    blocks_[b].moved = kick_drift_of(drift, begin, end);
+    blocks_[b].sums = sums;
   };
   const bool groups_of_two = list_.incidence_group() == 2;
   auto particles_of_block = [&](std::size_t b) {
@@ -559,7 +555,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // itself or one done just before on the same thread. The others, the first few blocks of
   // each thread's run, wait: the thread before takes them at the end of its run, when the
   // pairs they need (its own last ones and the first ones of the next run) are done, as they
-  // almost always are by then (pairs_done_ holds, per block, the evaluation whose pairs are
+  // almost always are by then (Block::pairs_done holds the evaluation whose pairs are
   // done); the rest wait for all pairs. Each block runs pairs then particles into its own
   // sums, so the bits do not depend on the thread count or on which thread runs a block.
   // Each thread takes a run of blocks of about equal estimated cost (7 units per listed pair,
@@ -567,8 +563,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // count (a plug, or the denser gas at the bottom wall, puts more pairs in some blocks),
   // counting the waiting blocks' particles to the thread before.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
-  if (waiting_.size() != nblocks) waiting_.assign(nblocks, 0), taken_.assign(nblocks, 0), pairs_done_.assign(nblocks, 0);
-  chunk_pairs_.resize(chunks), chunk_particles_.resize(chunks);  // no allocation after the first step
+  run_times_.resize(chunks);  // no allocation after the first step
   chunk_first_.resize(chunks + 2);
   const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
     const std::size_t end = std::min(n, b * kSumBlock);
@@ -595,35 +590,35 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     double pair_time = 0, particle_time = 0;
     for (std::size_t b = b0; b < b1; ++b) {
       pairs_of_block(b);
-      __atomic_store_n(&pairs_done_[b], stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
+      __atomic_store_n(&blocks_[b].pairs_done, stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
       block_clock.lap(pair_time);
-      waiting_[b] = waits(b, b0);
-      if (!waiting_[b]) particles_of_block(b);
+      blocks_[b].waiting = waits(b, b0);
+      if (!blocks_[b].waiting) particles_of_block(b);
       block_clock.lap(particle_time);
     }
     for (std::size_t b = b1; b < chunk_first_[c + 2]; ++b) {  // the next run's waiting blocks
       if (!waits(b, b1)) continue;
       bool ready = true;
       for (std::size_t d = list_.first_owner_block(b); d <= b && ready; ++d)
-        ready = __atomic_load_n(&pairs_done_[d], __ATOMIC_ACQUIRE) == stamp;
-      taken_[b] = ready;
+        ready = __atomic_load_n(&blocks_[d].pairs_done, __ATOMIC_ACQUIRE) == stamp;
+      blocks_[b].taken = ready;
       if (ready) particles_of_block(b);
     }
     block_clock.lap(particle_time);
-    chunk_pairs_[c] = pair_time, chunk_particles_[c] = particle_time;
+    run_times_[c].pairs = pair_time, run_times_[c].particles = particle_time;
   });
   bool left = false;
-  for (std::size_t b = 0; b < nblocks; ++b) left |= waiting_[b] && !taken_[b];
+  for (const Block& b : blocks_) left |= b.waiting && !b.taken;
   if (left)
     parallel_for(nblocks, parallel, [&](std::size_t b) {
-      if (waiting_[b] && !taken_[b]) particles_of_block(b);
+      if (blocks_[b].waiting && !blocks_[b].taken) particles_of_block(b);
     });
   // The wall time, shared out in proportion to the threads' time in each pass.
   double pair_time = 0, particle_time = 0, wall_time = 0;
   double busiest = 0;
   for (std::size_t c = 0; c < chunks; ++c) {
-    pair_time += chunk_pairs_[c], particle_time += chunk_particles_[c];
-    busiest = std::max(busiest, chunk_pairs_[c] + chunk_particles_[c]);
+    pair_time += run_times_[c].pairs, particle_time += run_times_[c].particles;
+    busiest = std::max(busiest, run_times_[c].pairs + run_times_[c].particles);
   }
   timers_.busiest_thread += busiest;
   timers_.mean_thread += (pair_time + particle_time) / double(chunks);
@@ -637,7 +632,8 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
 // for the dashpot losses; new contacts are counted only when stepping.
 void Simulation::close_books(Pass pass) {
   BlockSums total;
-  for (const BlockSums& b : blocks_) {
+  for (const Block& block : blocks_) {
+    const BlockSums& b = block.sums;
     total.pair_loss += b.pair_loss;
     total.wall_loss += b.wall_loss;
     total.wall_power += b.wall_power;

@@ -97,11 +97,22 @@ class Simulation {
   WallState walls_{};
   double initial_energy_ = 0;
   bool energies_current_ = false;
-  // Scratch: the force on the lower slot of each listed pair (x, y, z per entry); the block
-  // sums of the last evaluation, and their totals.
+  // Scratch: the force on the lower slot of each listed pair (x, y, z per entry).
   std::vector<double> pair_force_;
-  std::vector<BlockSums> blocks_;
-  std::vector<double> block_moved_;      // largest squared displacement per block
+  // Per block of slots, what the force evaluation keeps: its sums, its largest squared
+  // displacement, the pairs-done stamp and the flags of the waiting blocks, the choice of
+  // pair loop. Each record has cache lines of its own: threads write neighbouring blocks
+  // every step, and a line shared by two cores moves between them on every write.
+  struct alignas(64) Block {
+    BlockSums sums;
+    double moved = 0;           // largest squared displacement since the last neighbour build
+    long pairs_done = 0;        // the evaluation whose pairs are done (for the other threads)
+    double scalar_seconds = 0;  // of its scalar pair-loop trial
+    std::uint8_t vector = 0;    // the vector form of the pair loop is faster
+    std::uint8_t waiting = 0;   // its particles wait for another thread's pairs
+    std::uint8_t taken = 0;     // waiting, and taken by the thread before
+  };
+  std::vector<Block> blocks_;
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
   // The next step's first half kick and drift, done by the particle pass of the last force
   // evaluation while its data were in cache (see kick_drift): positions, velocities and
@@ -110,16 +121,15 @@ class Simulation {
     std::vector<double> x, y, z, vx, vy, vz, pvx, pvy, pvz;
     bool ready = false;
   } next_;
-  std::vector<std::uint8_t> waiting_;    // per block: its particles wait for another thread's pairs
-  std::vector<std::uint8_t> taken_;      // per waiting block: taken by the thread before
-  std::vector<long> pairs_done_;         // per block: the evaluation whose pairs are done
   long evaluations_ = 0;
-  std::vector<std::uint8_t> block_vector_;  // per block: the vector form of the pair loop is faster
-  std::vector<double> block_trial_;         // per block: seconds of its scalar trial
   long evaluations_since_build_ = 0;
-  std::vector<double> chunk_pairs_, chunk_particles_;  // per thread chunk: seconds in each pass
-  std::vector<std::size_t> chunk_first_;              // per thread chunk: its first block
-  BlockSums last_{};
+  // Per thread's run of blocks: seconds in each pass (a line each), and the runs' first blocks.
+  struct alignas(64) RunTimes {
+    double pairs = 0, particles = 0;
+  };
+  std::vector<RunTimes> run_times_;
+  std::vector<std::size_t> chunk_first_;
+  BlockSums last_{};  // the totals of the last evaluation
   StepTimers timers_{};
 };
 
