@@ -22,6 +22,15 @@ bool cpu_has_avx2() {
 #endif
 }
 
+bool cpu_has_avx512() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+#else
+  return false;
+#endif
+}
+
 PairKernel& chosen_kernel() {
   static PairKernel kernel = PairKernel::automatic;
   return kernel;
@@ -34,6 +43,8 @@ PairKernel pair_kernel() { return chosen_kernel(); }
 void set_pair_kernel(PairKernel kernel) {
   if (kernel == PairKernel::vector_avx2 && !cpu_has_avx2())
     throw std::invalid_argument("set_pair_kernel: this CPU has no AVX2");
+  if (kernel == PairKernel::vector_avx512 && !cpu_has_avx512())
+    throw std::invalid_argument("set_pair_kernel: this CPU has no AVX-512 (F, DQ, VL, BW)");
   chosen_kernel() = kernel;
 }
 
@@ -366,11 +377,20 @@ void pair_loop(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1, Simul
 }
 
 #if defined(__x86_64__) && !defined(__AVX2__)
-// The vector form compiled for AVX2 (four entries at a time), where the CPU has it; the
-// baseline x86-64 build of it takes two at a time (SSE2).
+// The vector form compiled for AVX-512 (eight entries at a time, and 32 registers: the AVX2
+// build takes eight at a time too, the 32-bit indices filling a register, and spills), or for
+// AVX2 (four doubles a register), where the CPU has them; the baseline x86-64 build of it
+// takes two at a time (SSE2). The same operations on each entry: the same bits.
 template <class Vdw, bool kEnergy>
 [[gnu::target("avx2")]] void pair_loop_avx2(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1,
                                             Simulation::BlockSums& sums, PairTerms& t) {
+  pair_loop_body<Vdw, kEnergy, true>(in, k0, k1, sums, t);
+}
+
+template <class Vdw, bool kEnergy>
+[[gnu::target("avx512f,avx512dq,avx512vl,avx512bw")]] void pair_loop_avx512(const ForceInputs<Vdw>& in, std::size_t k0,
+                                                                          std::size_t k1, Simulation::BlockSums& sums,
+                                                                          PairTerms& t) {
   pair_loop_body<Vdw, kEnergy, true>(in, k0, k1, sums, t);
 }
 #endif
@@ -379,7 +399,10 @@ template <class Vdw, bool kEnergy>
 template <class Vdw, bool kEnergy>
 PairLoop<Vdw, kEnergy> vector_pair_loop() {
 #if defined(__x86_64__) && !defined(__AVX2__)
-  if (pair_kernel() != PairKernel::vector_baseline && cpu_has_avx2()) return pair_loop_avx2<Vdw, kEnergy>;
+  const PairKernel kernel = pair_kernel();
+  if (kernel == PairKernel::vector_avx512 || (kernel == PairKernel::automatic && cpu_has_avx512()))
+    return pair_loop_avx512<Vdw, kEnergy>;
+  if (kernel != PairKernel::vector_baseline && cpu_has_avx2()) return pair_loop_avx2<Vdw, kEnergy>;
 #endif
   return pair_loop<Vdw, kEnergy, true>;
 }

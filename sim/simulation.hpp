@@ -36,11 +36,12 @@ struct StepTimers {
 };
 
 // Which form of the pair loop runs: by default chosen per block (scalar where the branches
-// predict, vector where they would not: see Simulation::evaluate_with), with AVX2 where the
-// CPU has it. Every form gives the same bits (tested); forcing one only changes the speed.
-enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2 };
+// predict, vector where they would not: see Simulation::evaluate_with), with AVX-512, else
+// AVX2, where the CPU has it. Every form gives the same bits (tested); forcing one only
+// changes the speed.
+enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512 };
 PairKernel pair_kernel();
-// Throws std::invalid_argument for vector_avx2 on a CPU without AVX2.
+// Throws std::invalid_argument for vector_avx2 (vector_avx512) on a CPU without AVX2 (AVX-512).
 void set_pair_kernel(PairKernel kernel);
 
 class Simulation {

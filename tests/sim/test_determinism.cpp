@@ -50,7 +50,7 @@ TEST(Determinism, DiluteGasInGroupsOfTwo) {
   EXPECT_EQ(hashes[0], hashes[1]);
 }
 
-// Every form of the pair loop (scalar, vector at two widths, and the per-block choice between
+// Every form of the pair loop (scalar, vector at each width, and the per-block choice between
 // them, which follows timings) gives the same bits, on a gas at phi = 0.26 and one at 0.33.
 TEST(Determinism, PairLoopFormsGiveTheSameBits) {
   const char* dense =
@@ -58,6 +58,9 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
       "[run]\nseed = 5\n";
   std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic};
   if (__builtin_cpu_supports("avx2")) forms.push_back(PairKernel::vector_avx2);
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
+    forms.push_back(PairKernel::vector_avx512);
   for (const char* text : {kScene, dense}) {
     std::vector<std::string> hashes;
     for (PairKernel form : forms) {
