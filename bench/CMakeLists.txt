@@ -1,5 +1,6 @@
 find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
 add_executable(bench_step bench_step.cpp)
-target_link_libraries(bench_step PRIVATE vdwgran_sim benchmark::benchmark)
+target_link_libraries(bench_step PRIVATE vdwgran_sim benchmark::benchmark Threads::Threads)
 add_executable(speed_vs_error speed_vs_error.cpp)
 target_link_libraries(speed_vs_error PRIVATE vdwgran_sim)

@@ -1,4 +1,5 @@
-// Whole-step cost of the benchmark scenes (issue 5): ns per particle-step, 1 and 2 threads.
+// Whole-step cost of the benchmark scenes (issue 5): ns per particle-step, 1 and 2 threads, and
+// of two 1-thread runs at once (BM_TwoRuns*: the machine's own limit on two threads).
 //   build/bench/bench_step --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Scenes: the paper box (160 x 20 x 18.5 d) at dt = 1e-6 s with the dilute initial gas at
 // phi = 0.10 (N = 11,306) and 0.20 (N = 22,613), and a dense state: an FCC block holding 80%
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "bench/scenes.hpp"
 #include "sim/simulation.hpp"
@@ -47,15 +49,57 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
   st.counters["neighbours_per_particle"] = listed / double(sim.state().size());
 }
 
+// Two 1-thread runs of the scene at once, on two threads of their own (nothing shared but the
+// hardware): what the machine allows two threads. ns_per_particle_step is each run's.
+void run_two_at_once(benchmark::State& st, const vdwgran::Scene& scene) {
+  std::unique_ptr<Simulation> sims[2];
+  auto on_two_threads = [&](auto&& work) {
+    std::thread other([&] {
+      omp_set_num_threads(1);
+      work(1);
+    });
+    omp_set_num_threads(1);
+    work(0);
+    other.join();
+  };
+  on_two_threads([&](int k) {
+    sims[k] = std::make_unique<Simulation>(scene);
+    for (int s = 0; s < 200; ++s) sims[k]->step(false);
+  });
+  const long steps_per_iteration = 200;
+  long steps = 0;
+  for (auto _ : st) {
+    on_two_threads([&](int k) {
+      for (long s = 0; s < steps_per_iteration; ++s) sims[k]->step(false);
+    });
+    steps += steps_per_iteration;
+  }
+  const double particle_steps = double(steps) * double(sims[0]->derived().n_particles);
+  st.counters["ns_per_particle_step"] =
+      benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["N"] = double(sims[0]->derived().n_particles);
+}
+
 void BM_DiluteGas010(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
 void BM_AmorphousPlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02)); }
 
+void BM_TwoRunsDiluteGas010(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.10)); }
+void BM_TwoRunsDiluteGas020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.20)); }
+void BM_TwoRunsDensePlug020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dense_plug(0.20)); }
+void BM_TwoRunsAmorphousPlug020(benchmark::State& st) {
+  run_two_at_once(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
+}
+
 BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AmorphousPlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TwoRunsAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 
