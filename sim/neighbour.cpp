@@ -31,21 +31,6 @@ int neighbour_cells(int c, int n, bool periodic, int out[3]) {
 
 }  // namespace
 
-// Cells of side >= reach + skin over x in [0, Lx), y in [0, Ly), z over the particles' span.
-struct NeighbourList::Grid {
-  int ncx, ncy, ncz;
-  double sx, sy, sz, zmin;
-  std::size_t cells() const { return std::size_t(ncx) * ncy * ncz; }
-  void cell_of(double x, double y, double z, int& cx, int& cy, int& cz) const {
-    cx = std::min(ncx - 1, int(x * sx));
-    cy = std::min(ncy - 1, int(y * sy));
-    cz = std::min(ncz - 1, int((z - zmin) * sz));
-  }
-  std::uint32_t index(int cx, int cy, int cz) const {
-    return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx);
-  }
-};
-
 NeighbourList::Grid NeighbourList::grid(const State& s) const {
   const double rc = reach_ + skin_;
   double zmin = 0, zmax = 0;
@@ -80,19 +65,28 @@ static std::vector<std::uint32_t> sort_into_cells(const State& s, const Neighbou
   return order;
 }
 
-std::vector<std::uint32_t> NeighbourList::spatial_order(const State& s) const {
-  std::vector<std::uint32_t> start;
-  return sort_into_cells(s, grid(s), start);
+std::vector<std::uint32_t> NeighbourList::spatial_order(const State& s) {
+  sorted_grid_ = grid(s);
+  sorted_ = true;
+  return sort_into_cells(s, sorted_grid_, sorted_start_);
 }
 
 // One pass: each block of rows is filled into its own buffer (the rows' lengths are not known
 // in advance), then the buffers are concatenated in block order.
-void NeighbourList::build_rows(const State& s) {
+void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
   const std::size_t n = s.size();
   const double rc2 = (reach_ + skin_) * (reach_ + skin_);
-  const Grid g = grid(s);
-  std::vector<std::uint32_t> start;
-  const std::vector<std::uint32_t> members = sort_into_cells(s, g, start);
+  // Re-ordered by the last spatial_order, the slots are in cell order already: the same
+  // cells, and member p is slot p (the sort is stable).
+  const Grid g = in_sorted_order ? sorted_grid_ : grid(s);
+  std::vector<std::uint32_t> start, members;
+  if (in_sorted_order) {
+    start.swap(sorted_start_);
+    members.resize(n);
+    for (std::size_t p = 0; p < n; ++p) members[p] = std::uint32_t(p);
+  } else {
+    members = sort_into_cells(s, g, start);
+  }
   const double *const x = s.x.data(), *const y = s.y.data(), *const z = s.z.data();
   const double lx = box_.lx, ly = box_.ly;
 
@@ -169,7 +163,8 @@ void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* orde
   std::vector<std::uint32_t> old_offset, old_list;
   old_offset.swap(offset_);
   old_list.swap(list_);
-  build_rows(s);
+  build_rows(s, order != nullptr && sorted_);
+  sorted_ = false;
 
   // Carry the contact flag of every pair that was already listed.
   std::vector<std::uint8_t> touching(list_.size(), 0);
@@ -210,30 +205,35 @@ void NeighbourList::build_reverse() {
     const std::size_t count = (offset_[i + 1] - offset_[i]) + (reverse_offset_[i + 1] - reverse_offset_[i]);
     incidence_offset_[i + 1] = std::uint32_t(incidence_offset_[i] + (count + group - 1) / group * group);
   }
-  incidence_.assign(incidence_offset_[n], padding_entry());
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t* out = incidence_.data() + incidence_offset_[i];
-    for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
-      owner_[e] = std::uint32_t(i);
-      *out++ = std::uint32_t(e);
+  incidence_.resize(incidence_offset_[n]);
+  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
+  const bool parallel = n >= kParallelMin;
+  parallel_for(nblocks, parallel, [&](std::size_t b) {  // each particle writes its own slots
+    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
+      std::uint32_t* out = incidence_.data() + incidence_offset_[i];
+      for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
+        owner_[e] = std::uint32_t(i);
+        *out++ = std::uint32_t(e);
+      }
+      for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r)
+        *out++ = reverse_[r] | kReverse;
+      std::fill(out, incidence_.data() + incidence_offset_[i + 1], padding_entry());
     }
-    for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r)
-      *out++ = reverse_[r] | kReverse;
-  }
+  });
   // The entries naming j are in increasing order, so the first has the lowest owner.
-  first_owner_block_.resize((n + kSumBlock - 1) / kSumBlock);
-  for (std::size_t b = 0; b < first_owner_block_.size(); ++b) {
+  first_owner_block_.resize(nblocks);
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
     std::size_t lowest = b;
     for (std::size_t j = b * kSumBlock; j < std::min(n, (b + 1) * kSumBlock); ++j)
       if (reverse_offset_[j] < reverse_offset_[j + 1])
         lowest = std::min<std::size_t>(lowest, owner_[reverse_[reverse_offset_[j]]] / kSumBlock);
     first_owner_block_[b] = lowest;
-  }
+  });
 }
 
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,
                             long builds) {
-  build_rows(reference);
+  build_rows(reference, false);
   touching_ = flags;
   touching_.resize(list_.size(), 0);
   build_reverse();

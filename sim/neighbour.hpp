@@ -5,6 +5,7 @@
 // increasing order. A force summed over "own entries, then reverse entries" is thus summed
 // in the same order whatever the thread count.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -31,11 +32,14 @@ class NeighbourList {
   NeighbourList(PeriodicBox box, double reach, double skin) : box_(box), reach_(reach), skin_(skin) {}
 
   // The storage order that walks the cells (z, then y, then x) with particles by slot within a
-  // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory.
-  std::vector<std::uint32_t> spatial_order(const State& s) const;
+  // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory. The cells
+  // are kept for the build that follows.
+  std::vector<std::uint32_t> spatial_order(const State& s);
   // Rebuilds from the current positions and makes them the reference for `needs_rebuild`.
   // Per-entry contact flags survive a rebuild for the pairs that stay in the list; when the
-  // state was re-ordered since the last build, `order` (as from spatial_order) maps the slots.
+  // state was re-ordered since the last build, `order` maps the slots: it must be what
+  // spatial_order just returned, with `s` re-ordered by it (the build then takes the cells
+  // from that sort instead of sorting again).
   void build(const State& s, const std::vector<std::uint32_t>* order = nullptr);
   // True when some particle has moved more than half the skin since the last build.
   double max_displacement_sq(const State& s) const;
@@ -85,11 +89,25 @@ class NeighbourList {
   // Restores a list from saved reference positions and flags (resume).
   void restore(const State& reference, const std::vector<std::uint8_t>& flags, long builds);
 
-  struct Grid;
+  // Cells of side >= reach + skin over x in [0, Lx), y in [0, Ly), z over the particles' span.
+  struct Grid {
+    int ncx = 1, ncy = 1, ncz = 1;
+    double sx = 0, sy = 0, sz = 0, zmin = 0;
+    std::size_t cells() const { return std::size_t(ncx) * ncy * ncz; }
+    void cell_of(double x, double y, double z, int& cx, int& cy, int& cz) const {
+      cx = std::min(ncx - 1, int(x * sx));
+      cy = std::min(ncy - 1, int(y * sy));
+      cz = std::min(ncz - 1, int((z - zmin) * sz));
+    }
+    std::uint32_t index(int cx, int cy, int cz) const {
+      return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx);
+    }
+  };
 
  private:
   Grid grid(const State& s) const;
-  void build_rows(const State& s);
+  // `in_sorted_order`: s is in the order of the last spatial_order, whose cells it uses.
+  void build_rows(const State& s, bool in_sorted_order);
   void build_reverse();
 
   PeriodicBox box_;
@@ -102,6 +120,11 @@ class NeighbourList {
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;
+  // The cells of the last spatial_order (its grid and each cell's first position), until the
+  // build that follows it.
+  Grid sorted_grid_;
+  std::vector<std::uint32_t> sorted_start_;
+  bool sorted_ = false;
 };
 
 }  // namespace vdwgran

@@ -75,8 +75,9 @@ Simulation::Simulation(const Scene& scene)
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(0.0);
   wrap_positions();
-  state_.permute(list_.spatial_order(state_));
-  list_.build(state_);
+  const std::vector<std::uint32_t> order = list_.spatial_order(state_);
+  state_.permute(order);
+  list_.build(state_, &order);
   evaluate(Pass::initial, true);
   initial_energy_ = mechanical_energy();
 }
@@ -118,8 +119,7 @@ void Simulation::step(bool with_energy) {
   if (moved_sq > 0.25 * skin * skin) {
     wrap_positions();
     const std::vector<std::uint32_t> order = list_.spatial_order(state_);
-    state_.permute(order);
-    for (auto* v : {&pvx_, &pvy_, &pvz_}) State::permute_array(*v, order);
+    state_.permute(order, {&pvx_, &pvy_, &pvz_});
     list_.build(state_, &order);
     evaluations_since_build_ = 0;
     clock.lap(timers_.neighbours);

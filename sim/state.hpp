@@ -43,10 +43,14 @@ struct State {
     return slot;
   }
   // Re-orders every per-particle array: new slot i takes old slot order[i].
-  void permute(const std::vector<std::uint32_t>& order) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) permute_array(*v, order);
-    permute_array(id, order);
-    permute_array(wall_touching, order);
+  // `also`: more per-slot arrays to re-order with them. One array per task on the threads.
+  void permute(const std::vector<std::uint32_t>& order, std::vector<std::vector<double>*> also = {}) {
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) also.push_back(v);
+    parallel_for(also.size() + 2, order.size() >= kParallelMin, [&](std::size_t k) {
+      if (k < also.size()) permute_array(*also[k], order);
+      else if (k == also.size()) permute_array(id, order);
+      else permute_array(wall_touching, order);
+    });
   }
   template <class T>
   static void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
