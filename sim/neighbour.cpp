@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace vdwgran {
 namespace {
@@ -29,7 +31,19 @@ int neighbour_cells(int c, int n, bool periodic, int out[3]) {
   return k;
 }
 
+std::size_t& forced_group() {
+  static std::size_t group = 0;
+  return group;
+}
+
 }  // namespace
+
+void NeighbourList::force_incidence_group(std::size_t group) {
+  if (group != 0 && group != 1 && group != 2 && group != 4)
+    throw std::invalid_argument("NeighbourList::force_incidence_group: " + std::to_string(group) +
+                                " is not 0, 1, 2 or 4");
+  forced_group() = group;
+}
 
 NeighbourList::Grid NeighbourList::grid(const State& s) const {
   const double rc = reach_ + skin_;
@@ -199,8 +213,9 @@ void NeighbourList::build_reverse() {
     reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
   owner_.resize(list_.size());
   incidence_offset_.assign(n + 1, 0);
-  // Two incidences per entry: groups of 2 where that makes fewer than 2 per particle.
-  const std::size_t group = incidence_group_ = list_.size() < n ? 2 : 4;
+  // Two incidences per entry: m = 2 entries / n.
+  const std::size_t forced = forced_group();
+  const std::size_t group = incidence_group_ = forced ? forced : list_.size() < n ? 1 : list_.size() < 3 * n ? 2 : 4;
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t count = (offset_[i + 1] - offset_[i]) + (reverse_offset_[i + 1] - reverse_offset_[i]);
     incidence_offset_[i + 1] = std::uint32_t(incidence_offset_[i] + (count + group - 1) / group * group);

@@ -57,10 +57,14 @@ class NeighbourList {
   // padding_entry() up to a multiple of incidence_group(): [incidence_offsets()[i],
   // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two, in
   // groups of fixed length (a gas particle has 0 to 7 at random, and a loop that ends at a
-  // random count mispredicts its exit every time): 4, or 2 where the particles have fewer
-  // than two on average (a dilute gas, where most of a group of four would be padding).
+  // random count mispredicts its exit every time), chosen by the mean number m of incidences
+  // per particle: 1 for m < 2 (a dilute gas, where a group would be mostly padding), 2 for
+  // m < 6, else 4 (measured on the bench scenes: m = 1.4, 3.1 and 9.4).
   static constexpr std::uint32_t kReverse = 0x80000000u;
   std::size_t incidence_group() const { return incidence_group_; }
+  // Forces the group of every list built from now on (1, 2 or 4; 0: by m as above), for tests
+  // and benchmarks: every group gives the same bits. Process-wide.
+  static void force_incidence_group(std::size_t group);
   // The entry index one past the last: per-entry arrays hold a neutral element there.
   std::uint32_t padding_entry() const { return std::uint32_t(list_.size()); }
   const std::uint32_t* incidence_offsets() const { return incidence_offset_.data(); }

@@ -520,7 +520,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     for (std::size_t i = begin; i < end; ++i) {
       // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
-      // groups of kGroup (2 or 4, as the list chose); the padding names the extra entry, whose
+      // groups of kGroup (1, 2 or 4, as the list chose); the padding names the extra entry, whose
       // force is -0.0, and x + (-0.0) is x for every x: the bits of the plain sum, no branch.
       double fx = 0, fy = 0, fz = 0;
       static_assert(NeighbourList::kReverse == 1u << 31);
@@ -566,10 +566,11 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     blocks_[b].moved = kick_drift_of(drift, begin, end);
     blocks_[b].sums = sums;
   };
-  const bool groups_of_two = list_.incidence_group() == 2;
+  const std::size_t group = list_.incidence_group();
   auto particles_of_block = [&](std::size_t b) {
-    groups_of_two ? particles_of_block_in_groups(b, std::integral_constant<std::size_t, 2>{})
-                  : particles_of_block_in_groups(b, std::integral_constant<std::size_t, 4>{});
+    if (group == 1) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 1>{});
+    else if (group == 2) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 2>{});
+    else particles_of_block_in_groups(b, std::integral_constant<std::size_t, 4>{});
   };
 
   // The two passes fused block by block, while the block's data are still in cache: the

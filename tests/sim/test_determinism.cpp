@@ -33,21 +33,27 @@ TEST(Determinism, SameBitsForThreeAndFiveThreads) {
   EXPECT_EQ(one, hash_after(5, 1000));
 }
 
-// A dilute gas (phi = 0.09, about one incidence per particle) sums its incidences in groups
-// of two instead of four: the same bits for 1 and 2 threads.
-TEST(Determinism, DiluteGasInGroupsOfTwo) {
+// A dilute gas (phi = 0.09, about one incidence per particle) sums its incidences one by one
+// (groups of one), the denser gas of kScene in groups of two: the same bits for 1 and 2
+// threads, and the same bits when any group is forced on either.
+TEST(Determinism, IncidenceGroupsGiveTheSameBits) {
   const char* dilute =
       "[particles]\ncount = 1200\n[box]\nsize_d = [40.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
       "[run]\nseed = 3\n";
-  std::vector<std::string> hashes;
-  for (int threads : {1, 2}) {
-    omp_set_num_threads(threads);
-    Simulation sim(test::scene(dilute));
-    for (long k = 0; k < 1500; ++k) sim.step(k % 100 == 99);
-    EXPECT_EQ(sim.neighbours().incidence_group(), 2u);
-    hashes.push_back(sim.state_hash());
+  for (auto [text, chosen] : {std::pair<const char*, std::size_t>{dilute, 1}, {kScene, 2}}) {
+    std::vector<std::string> hashes;
+    for (std::size_t forced : {0, 0, 1, 2, 4}) {
+      NeighbourList::force_incidence_group(forced);
+      omp_set_num_threads(hashes.empty() ? 1 : 2);
+      Simulation sim(test::scene(text));
+      for (long k = 0; k < 1500; ++k) sim.step(k % 100 == 99);
+      EXPECT_EQ(sim.neighbours().incidence_group(), forced ? forced : chosen);
+      hashes.push_back(sim.state_hash());
+    }
+    NeighbourList::force_incidence_group(0);
+    for (std::size_t f = 1; f < hashes.size(); ++f) EXPECT_EQ(hashes[0], hashes[f]) << "run " << f;
   }
-  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_THROW(NeighbourList::force_incidence_group(3), std::invalid_argument);
 }
 
 // Every form of the pair loop (scalar, vector at each width, and the per-block choice between
