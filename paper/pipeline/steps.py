@@ -33,11 +33,13 @@ def read_run_events(path):
 
 
 def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
-    """vdwgran run into DATA/runs/H (emptied first), then DATA/runs/H/done.json.
+    """vdwgran run into DATA/runs/H, then DATA/runs/H/done.json.
 
-    Holds DATA/runs/H.lock meanwhile, so two makes sharing a state point (make fig3 & make fig5)
-    never write one run directory at once; without `force`, a run another make finished while
-    this one waited is kept."""
+    A run that was cut off (a checkpoint and no done.json, started by this very build) is
+    continued with --resume, which gives the bits of an uncut run; any other is emptied and
+    run afresh, and so is every run with `force` (RERUN=1). Holds DATA/runs/H.lock meanwhile,
+    so two makes sharing a state point (make fig3 & make fig5) never write one run directory
+    at once; without `force`, a run another make finished while this one waited is kept."""
     rd = run_dir(data_dir, point)
     rd.parent.mkdir(parents=True, exist_ok=True)
     with open(rd.parent / f"{point['hash']}.lock", "w") as lock:
@@ -45,20 +47,54 @@ def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
         if not force and (rd / "done.json").exists() and (rd / "traj.h5").exists():
             print(f"run      {describe(point)}: made meanwhile by another make", flush=True)
             return
-        _simulate(point, data_dir, vdwgran, launch, threads)
+        _simulate(point, data_dir, vdwgran, launch, threads, None if force else cut_off_at(point, rd, vdwgran))
 
 
-def _simulate(point, data_dir, vdwgran, launch, threads):
+def simulator_version(vdwgran):
+    """What `vdwgran --version` says after the name, e.g. "0.1.0 (commit 51c172c2096c)"."""
+    out = subprocess.run([vdwgran, "--version"], capture_output=True, text=True).stdout.strip()
+    return out.removeprefix("vdwgran ")
+
+
+def cut_off_at(point, rd, vdwgran):
+    """The step of the last checkpoint of a run of this point that stopped before its end
+    (interrupted, killed, machine gone) and was started by this very build (a clean one: a
+    dirty build's version does not say what it ran), or None."""
+    events_path = rd / "events.jsonl"
+    if (rd / "done.json").exists() or not (rd / "checkpoint.h5").exists() or not events_path.exists():
+        return None
+    try:
+        lines = [json.loads(line) for line in events_path.read_text().splitlines() if line.strip()]
+    except ValueError:  # a line cut in the middle: start afresh
+        return None
+    start = next((e for e in lines if e.get("event") == "start"), {})
+    checkpoints = [e["step"] for e in lines if e.get("event") == "checkpoint"]
+    if start.get("scene_hash") != point["hash"] or start.get("git_dirty") or not checkpoints:
+        return None
+    if checkpoints[-1] >= point["steps"] and not any(e.get("event") == "end" for e in lines):
+        return None  # cut between its last checkpoint and its end line: nothing to continue
+    if start.get("version") != simulator_version(vdwgran):
+        return None
+    return checkpoints[-1]
+
+
+def _simulate(point, data_dir, vdwgran, launch, threads, resume_from=None):
     rd = run_dir(data_dir, point)
-    for child in rd.glob("*") if rd.exists() else []:
-        if child.name != "analyze.args.json":
-            shutil.rmtree(child) if child.is_dir() else child.unlink()
+    if resume_from is None:
+        for child in rd.glob("*") if rd.exists() else []:
+            if child.name != "analyze.args.json":
+                shutil.rmtree(child) if child.is_dir() else child.unlink()
     rd.mkdir(parents=True, exist_ok=True)
     cmd = shlex.split(launch) + [vdwgran, "run", point["template"], "-o", str(rd),
                                  "--threads", str(threads), "-q"]
     for s in point["sets"]:
         cmd += ["--set", s]
-    print(f"run      {describe(point)} (N = {point['N']}, {point['steps']} steps)", flush=True)
+    if resume_from is None:
+        print(f"run      {describe(point)} (N = {point['N']}, {point['steps']} steps)", flush=True)
+    else:
+        cmd.append("--resume")
+        print(f"resume   {describe(point)} (N = {point['N']}, from step {resume_from} of "
+              f"{point['steps']}: it was cut off)", flush=True)
     seconds = run_checked(cmd)
     ev = read_run_events(rd / "events.jsonl")
     start, end = ev.get("start", {}), ev.get("end", {})
@@ -74,6 +110,8 @@ def _simulate(point, data_dir, vdwgran, launch, threads):
             "ns_per_particle_step": end.get("ns_per_particle_step"),
             "host": start.get("host", socket.gethostname()), "launch": launch,
             "finished": end.get("time")}
+    if end.get("resumed_from"):  # wall_seconds and ns_per_particle_step: of the part after it
+        done["resumed_from"] = end["resumed_from"]
     write_atomic(rd / "done.json", dumps(done))
     append_event(data_dir, "run", describe(point), {"scene_hash": point["hash"]},
                  {"state_hash": done["state_hash"], "run_dir": str(rd)}, seconds,
@@ -81,7 +119,7 @@ def _simulate(point, data_dir, vdwgran, launch, threads):
                  simulator_commit=done["simulator"]["commit"],
                  simulator_dirty=done["simulator"]["dirty"],
                  ns_per_particle_step=done["ns_per_particle_step"], N=done["N"],
-                 steps=done["steps"])
+                 steps=done["steps"], resumed_from=done.get("resumed_from", 0))
 
 
 def run_checked(cmd):

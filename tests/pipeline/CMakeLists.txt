@@ -10,7 +10,8 @@ set(PIPELINE_CASES
     reproduction_checks
     reproduction_tables
     event_log
-    check_fails_on_altered_reference)
+    check_fails_on_altered_reference
+    resume_cut_off_run)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

@@ -10,6 +10,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -22,6 +23,7 @@ FIGURE = "fig3"
 class Pipeline:
     def __init__(self, repo, vdwgran, tmp, paper_copy=False):
         self.repo = Path(repo)
+        self.vdwgran = vdwgran
         self.tmp = Path(tmp)
         self.data = self.tmp / "data"
         self.figs = self.tmp / "figures"
@@ -228,13 +230,58 @@ def check_fails_on_altered_reference(p):
         fail(f"check did not name {smoke[0].stem} and dense_fraction")
 
 
+def resume_cut_off_run(p):
+    """A make stopped by Ctrl-C mid-run: the next make continues the cut-off run from its
+    checkpoint (the others run afresh) and gets the bits of an uncut run."""
+    scales = p.paper / "scales.toml"
+    text = scales.read_text()
+    scales.write_text(text.replace("steps = 4000\n", "steps = 60000\n", 1))  # about 2 s a run
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    make = subprocess.Popen(["make", "--no-print-directory", "-C", str(p.repo), FIGURE, *p.vars],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    started = []
+    while not started and time.monotonic() < deadline and make.poll() is None:
+        time.sleep(0.05)
+        started = [e.parent for e in (p.data / "runs").glob("*/events.jsonl")
+                   if '"event":"start"' in e.read_text().replace(" ", "")]
+    if not started:
+        fail("no run started within two minutes")
+    time.sleep(0.5)
+    os.killpg(make.pid, signal.SIGINT)  # what Ctrl-C does: every process of the make
+    print(make.communicate()[0])
+    cut = started[0]
+    events = [json.loads(line) for line in (cut / "events.jsonl").read_text().splitlines() if line.strip()]
+    if (cut / "done.json").exists() or not any(e["event"] == "interrupted" for e in events):
+        fail(f"{cut}: the run was not cut off (make exited {make.returncode})")
+    out = p.make(FIGURE)
+    if f"resume   {FIGURE}" not in out or "it was cut off" not in out:
+        fail("the second make did not say that it continues the cut-off run")
+    events = [json.loads(line) for line in (cut / "events.jsonl").read_text().splitlines() if line.strip()]
+    expect_equal("resume events", sum(e["event"] == "resume" for e in events), 1)
+    done = json.loads((cut / "done.json").read_text())
+    if not done.get("resumed_from"):
+        fail(f"{cut}/done.json does not say where the run was resumed")
+    # The same point uncut, in a directory of its own: the same final state.
+    point = json.loads((p.tmp / "pipe" / "points" / FIGURE / f"{cut.name}.json").read_text())
+    fresh = p.tmp / "fresh"
+    cmd = [p.vdwgran, "run", point["template"], "-o", str(fresh), "-q"]
+    for s in point["sets"]:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True, capture_output=True)
+    end = [json.loads(line) for line in (fresh / "events.jsonl").read_text().splitlines()
+           if '"end"' in line][-1]
+    expect_equal("state hash of the resumed run", done["state_hash"], end["state_hash"])
+
+
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
                                  hshift_grid_and_scale_dt, reproduction_checks,
                                  reproduction_tables, event_log,
-                                 check_fails_on_altered_reference)}
+                                 check_fails_on_altered_reference, resume_cut_off_run)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
-                    "hshift_grid_and_scale_dt"}
+                    "hshift_grid_and_scale_dt", "resume_cut_off_run"}
 
 
 def main():
