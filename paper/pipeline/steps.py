@@ -35,8 +35,8 @@ def read_run_events(path):
 def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
     """vdwgran run into DATA/runs/H, then DATA/runs/H/done.json.
 
-    A run that was cut off (a checkpoint and no done.json, started by this very build) is
-    continued with --resume, which gives the bits of an uncut run; any other is emptied and
+    A run that was cut off (a checkpoint and no done.json, started by this very executable:
+    DATA/runs/H/simulator.json) is continued with --resume, which gives the bits of an uncut run; any other is emptied and
     run afresh, and so is every run with `force` (RERUN=1). Holds DATA/runs/H.lock meanwhile,
     so two makes sharing a state point (make fig3 & make fig5) never write one run directory
     at once; without `force`, a run another make finished while this one waited is kept."""
@@ -50,18 +50,21 @@ def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
         _simulate(point, data_dir, vdwgran, launch, threads, None if force else cut_off_at(point, rd, vdwgran))
 
 
-def simulator_version(vdwgran):
-    """What `vdwgran --version` says after the name, e.g. "0.1.0 (commit 51c172c2096c)"."""
-    out = subprocess.run([vdwgran, "--version"], capture_output=True, text=True).stdout.strip()
-    return out.removeprefix("vdwgran ")
+def simulator_identity(vdwgran):
+    """The SHA-256 of the vdwgran executable: the build that starts a run (a version string
+    does not tell two builds of an edited checkout apart)."""
+    return sha256_file(shutil.which(vdwgran) or vdwgran)
 
 
 def cut_off_at(point, rd, vdwgran):
     """The step of the last checkpoint of a run of this point that stopped before its end
-    (interrupted, killed, machine gone) and was started by this very build (a clean one: a
-    dirty build's version does not say what it ran), or None."""
+    (interrupted, killed, machine gone) and was started by this very executable, or None."""
     events_path = rd / "events.jsonl"
     if (rd / "done.json").exists() or not (rd / "checkpoint.h5").exists() or not events_path.exists():
+        return None
+    try:
+        started_by = read_json(rd / "simulator.json")["sha256"]
+    except (OSError, ValueError, KeyError):
         return None
     try:
         lines = [json.loads(line) for line in events_path.read_text().splitlines() if line.strip()]
@@ -69,11 +72,11 @@ def cut_off_at(point, rd, vdwgran):
         return None
     start = next((e for e in lines if e.get("event") == "start"), {})
     checkpoints = [e["step"] for e in lines if e.get("event") == "checkpoint"]
-    if start.get("scene_hash") != point["hash"] or start.get("git_dirty") or not checkpoints:
+    if start.get("scene_hash") != point["hash"] or not checkpoints:
         return None
     if checkpoints[-1] >= point["steps"] and not any(e.get("event") == "end" for e in lines):
         return None  # cut between its last checkpoint and its end line: nothing to continue
-    if start.get("version") != simulator_version(vdwgran):
+    if started_by != simulator_identity(vdwgran):
         return None
     return checkpoints[-1]
 
@@ -85,6 +88,8 @@ def _simulate(point, data_dir, vdwgran, launch, threads, resume_from=None):
             if child.name != "analyze.args.json":
                 shutil.rmtree(child) if child.is_dir() else child.unlink()
     rd.mkdir(parents=True, exist_ok=True)
+    if resume_from is None:  # which build started it: only that one may continue it
+        write_atomic(rd / "simulator.json", dumps({"sha256": simulator_identity(vdwgran)}))
     cmd = shlex.split(launch) + [vdwgran, "run", point["template"], "-o", str(rd),
                                  "--threads", str(threads), "-q"]
     for s in point["sets"]:
