@@ -22,6 +22,15 @@ bool cpu_has_avx2() {
 #endif
 }
 
+// The vector form of the pair loop takes four doubles or more at a time.
+bool wide_vectors() {
+#if defined(__AVX2__)
+  return true;
+#else
+  return cpu_has_avx2();
+#endif
+}
+
 bool cpu_has_avx512() {
 #if defined(__x86_64__)
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -402,7 +411,8 @@ PairLoop<Vdw, kEnergy> vector_pair_loop() {
   const PairKernel kernel = pair_kernel();
   if (kernel == PairKernel::vector_avx512 || (kernel == PairKernel::automatic && cpu_has_avx512()))
     return pair_loop_avx512<Vdw, kEnergy>;
-  if (kernel != PairKernel::vector_baseline && cpu_has_avx2()) return pair_loop_avx2<Vdw, kEnergy>;
+  if (kernel != PairKernel::vector_baseline && kernel != PairKernel::timed_baseline && cpu_has_avx2())
+    return pair_loop_avx2<Vdw, kEnergy>;
 #endif
   return pair_loop<Vdw, kEnergy, true>;
 }
@@ -464,24 +474,27 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       derived_.box[0], derived_.box[1],
                       derived_.mass * scene_.gravity};
   const bool parallel = n >= kParallelMin;
-  // Per block, the faster form: each is timed on one evaluation soon after a neighbour
-  // rebuild (the second and third), and the faster runs until the next rebuild. With AVX2
-  // the vector form wins almost everywhere; with SSE2 only, the scalar form wins where the
-  // branches predict (a dilute gas). The forms give the same bits, so the choice, timing
-  // noise and all, changes only the speed.
+  // Per block, the faster form. With AVX2 or AVX-512 that is the vector form on every bench
+  // scene. With SSE2 only, the scalar form wins where the branches predict (a dilute gas), so
+  // each form is timed on one evaluation soon after a neighbour rebuild (the second and
+  // third), and the faster runs until the next rebuild; with wider vectors such a trial would
+  // only add the risk of a timing disturbed by the machine (an interrupt) picking the scalar
+  // form, 2-3 times slower in a plug, until the next rebuild. The forms give the same bits,
+  // so the choice, timing noise and all, changes only the speed.
   const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, false>;
   const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
   const PairKernel forced = pair_kernel();
-  const long trial = forced == PairKernel::automatic ? evaluations_since_build_ : 0;
+  const bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
+  const long trial = timed ? evaluations_since_build_ : 0;
   ++evaluations_since_build_;
   auto pairs_of_block = [&](std::size_t b) {
     BlockSums sums;
     PairTerms terms;
     const std::size_t begin = inputs.first[b * kSumBlock], end = inputs.first[std::min(n, (b + 1) * kSumBlock)];
-    const bool use_vector = forced == PairKernel::automatic ? (trial == 1 ? false : trial == 2 ? true : blocks_[b].vector != 0)
-                                                            : forced != PairKernel::scalar;
-    const bool timed = trial == 1 || trial == 2;
-    const auto started = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+    const bool use_vector = timed ? (trial == 1 ? false : trial == 2 ? true : blocks_[b].vector != 0)
+                                  : forced != PairKernel::scalar;
+    const bool timing = trial == 1 || trial == 2;
+    const auto started = timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
     if (!use_vector) {
       scalar(inputs, begin, end, sums, terms);
     } else {
@@ -496,7 +509,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         }
       }
     }
-    if (timed) {
+    if (timing) {
       const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (trial == 1) blocks_[b].scalar_seconds = took;
       else blocks_[b].vector = took < blocks_[b].scalar_seconds;

@@ -35,11 +35,12 @@ struct StepTimers {
   double busiest_thread = 0, mean_thread = 0;
 };
 
-// Which form of the pair loop runs: by default chosen per block (scalar where the branches
-// predict, vector where they would not: see Simulation::evaluate_with), with AVX-512, else
-// AVX2, where the CPU has it. Every form gives the same bits (tested); forcing one only
-// changes the speed.
-enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512 };
+// Which form of the pair loop runs: by default the vector form with AVX-512, else AVX2, where
+// the CPU has it, and on a CPU with neither the faster of scalar and vector per block, by
+// trial (scalar where the branches predict: see Simulation::evaluate_with), which
+// timed_baseline forces. Every form gives the same bits (tested); forcing one only changes
+// the speed.
+enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512, timed_baseline };
 PairKernel pair_kernel();
 // Throws std::invalid_argument for vector_avx2 (vector_avx512) on a CPU without AVX2 (AVX-512).
 void set_pair_kernel(PairKernel kernel);

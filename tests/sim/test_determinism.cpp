@@ -56,13 +56,15 @@ TEST(Determinism, IncidenceGroupsGiveTheSameBits) {
   EXPECT_THROW(NeighbourList::force_incidence_group(3), std::invalid_argument);
 }
 
-// Every form of the pair loop (scalar, vector at each width, and the per-block choice between
-// them, which follows timings) gives the same bits, on a gas at phi = 0.26 and one at 0.33.
+// Every form of the pair loop (scalar, vector at each width, the default, and the per-block
+// choice between scalar and vector, which follows timings) gives the same bits, on a gas at
+// phi = 0.26 and one at 0.33.
 TEST(Determinism, PairLoopFormsGiveTheSameBits) {
   const char* dense =
       "[particles]\ncount = 1700\n[box]\nsize_d = [16.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
       "[run]\nseed = 5\n";
-  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic};
+  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic,
+                                   PairKernel::timed_baseline};
   if (__builtin_cpu_supports("avx2")) forms.push_back(PairKernel::vector_avx2);
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
       __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
