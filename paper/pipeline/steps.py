@@ -35,11 +35,12 @@ def read_run_events(path):
 def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
     """vdwgran run into DATA/runs/H, then DATA/runs/H/done.json.
 
-    A run that was cut off (a checkpoint and no done.json, started by this very executable:
-    DATA/runs/H/simulator.json) is continued with --resume, which gives the bits of an uncut run; any other is emptied and
-    run afresh, and so is every run with `force` (RERUN=1). Holds DATA/runs/H.lock meanwhile,
-    so two makes sharing a state point (make fig3 & make fig5) never write one run directory
-    at once; without `force`, a run another make finished while this one waited is kept."""
+    A run that was cut off (a checkpoint and no done.json) and started by this very
+    executable (DATA/runs/H/simulator.json) is continued with --resume, which gives the bits
+    of an uncut run; any other is emptied and run afresh, and so is every run with `force`
+    (RERUN=1). Holds DATA/runs/H.lock meanwhile, so two makes sharing a state point (make fig3
+    & make fig5) never write one run directory at once; without `force`, a run another make
+    finished while this one waited is kept."""
     rd = run_dir(data_dir, point)
     rd.parent.mkdir(parents=True, exist_ok=True)
     with open(rd.parent / f"{point['hash']}.lock", "w") as lock:
@@ -124,7 +125,7 @@ def _simulate(point, data_dir, vdwgran, launch, threads, resume_from=None):
                  simulator_commit=done["simulator"]["commit"],
                  simulator_dirty=done["simulator"]["dirty"],
                  ns_per_particle_step=done["ns_per_particle_step"], N=done["N"],
-                 steps=done["steps"], resumed_from=done.get("resumed_from", 0))
+                 steps=done["steps"], **({"resumed_from": done["resumed_from"]} if "resumed_from" in done else {}))
 
 
 def run_checked(cmd):
