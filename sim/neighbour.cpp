@@ -2,8 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <stdexcept>
 #include <string>
+
+#include "sim/cpu.hpp"
 
 namespace vdwgran {
 namespace {
@@ -30,6 +35,40 @@ int neighbour_cells(int c, int n, bool periodic, int out[3]) {
     for (int b = a; b > 0 && out[b - 1] > out[b]; --b) std::swap(out[b - 1], out[b]);
   return k;
 }
+
+#if defined(__x86_64__)
+// The slots j in [j0, j1) within rc2 of (xi, yi, zi), in order, into out; returns how many.
+// Eight candidates at a time, by the same operations as the scalar scan (the minimum image
+// as PeriodicBox::wrap_delta_select, then dx dx + dy dy + dz dz < rc2): the same list. The
+// caller's runs start past i, so every j is a partner j > i.
+[[gnu::target("avx512f,avx512dq,avx512vl,avx512bw")]] std::size_t scan_slots_avx512(
+    std::uint32_t j0, std::uint32_t j1, double xi, double yi, double zi, const double* x, const double* y,
+    const double* z, double lx, double ly, double rc2, std::uint32_t* out) {
+  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+  const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vrc2 = _mm512_set1_pd(rc2);
+  const __m512d hx = _mm512_set1_pd(0.5 * lx), hy = _mm512_set1_pd(0.5 * ly);
+  const __m512d nhx = _mm512_set1_pd(-0.5 * lx), nhy = _mm512_set1_pd(-0.5 * ly);
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::size_t kept = 0;
+  for (std::uint32_t j = j0; j < j1; j += 8) {
+    const __mmask8 valid = j1 - j >= 8 ? __mmask8(0xff) : __mmask8((1u << (j1 - j)) - 1);
+    const __m512d rx = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, x + j), vxi);
+    const __m512d ry = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, y + j), vyi);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(valid, z + j), vzi);
+    // (d - (d > l/2 ? l : 0)) + (d < -l/2 ? l : -0): where a mask is off, d - (+0) and
+    // d + (-0) are d, so the masked operations give the bits of the select.
+    const __m512d ux = _mm512_mask_sub_pd(rx, _mm512_cmp_pd_mask(rx, hx, _CMP_GT_OQ), rx, vlx);
+    const __m512d dx = _mm512_mask_add_pd(ux, _mm512_cmp_pd_mask(rx, nhx, _CMP_LT_OQ), ux, vlx);
+    const __m512d uy = _mm512_mask_sub_pd(ry, _mm512_cmp_pd_mask(ry, hy, _CMP_GT_OQ), ry, vly);
+    const __m512d dy = _mm512_mask_add_pd(uy, _mm512_cmp_pd_mask(ry, nhy, _CMP_LT_OQ), uy, vly);
+    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, r2, vrc2, _CMP_LT_OQ);
+    _mm256_mask_compressstoreu_epi32(out + kept, keep, _mm256_add_epi32(_mm256_set1_epi32(int(j)), lanes));
+    kept += std::size_t(__builtin_popcount(keep));
+  }
+  return kept;
+}
+#endif
 
 std::size_t& forced_group() {
   static std::size_t group = 0;
@@ -111,6 +150,9 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
   // is a partner. After a re-ordering along space (`in_cell_order`, the usual case) member p
   // is slot p, and each run starts past i.
   const bool in_cell_order = std::is_sorted(members.begin(), members.end());
+#if defined(__x86_64__)
+  const bool avx512 = cpu_has_avx512();
+#endif
   auto append_partners = [&](std::uint32_t i, std::vector<std::uint32_t>& out) {
     int cx, cy, cz;
     g.cell_of(x[i], y[i], z[i], cx, cy, cz);
@@ -140,7 +182,14 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
     std::size_t kept = out.size();
     out.resize(kept + candidates);
     std::uint32_t* const row = out.data();
-    for (int m = 0; m < scans; ++m)
+    for (int m = 0; m < scans; ++m) {
+#if defined(__x86_64__)
+      if (in_cell_order && avx512) {  // member p is slot p: each run is a range of slots
+        kept += scan_slots_avx512(std::uint32_t(run_lo[m] - members.data()), std::uint32_t(run_hi[m] - members.data()),
+                                  xi, yi, zi, x, y, z, lx, ly, rc2, row + kept);
+        continue;
+      }
+#endif
       for (const std::uint32_t* p = run_lo[m]; p != run_hi[m]; ++p) {
         const std::uint32_t j = *p;
         const double dx = PeriodicBox::wrap_delta(x[j] - xi, lx);
@@ -149,6 +198,7 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
         row[kept] = j;
         kept += (j > i) & (dx * dx + dy * dy + dz * dz < rc2);  // half list: the lower slot owns it
       }
+    }
     out.resize(kept);
   };
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "sim/cpu.hpp"
 #include "sim/error.hpp"
 #include "sim/hash.hpp"
 #include "sim/init.hpp"
@@ -14,29 +15,12 @@
 namespace vdwgran {
 namespace {
 
-bool cpu_has_avx2() {
-#if defined(__x86_64__)
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
-
 // The vector form of the pair loop takes four doubles or more at a time.
 bool wide_vectors() {
 #if defined(__AVX2__)
   return true;
 #else
   return cpu_has_avx2();
-#endif
-}
-
-bool cpu_has_avx512() {
-#if defined(__x86_64__)
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
-#else
-  return false;
 #endif
 }
 

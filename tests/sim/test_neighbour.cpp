@@ -45,6 +45,20 @@ TEST(Neighbour, EqualsBruteForceAfterManyStepsAndRebuilds) {
       ASSERT_EQ(listed.size(), fresh.count(i)) << "duplicate entries for particle " << i;
       ASSERT_EQ(listed, brute_force(s, i, box, fresh.cutoff())) << "particle " << i << " at step " << k;
     }
+    // (1b) The same after a re-ordering along space, as a rebuild does: the scan then runs
+    // over ranges of slots (eight at a time where the CPU has AVX-512), and each row is in
+    // increasing slot order.
+    State sorted = s;
+    NeighbourList ordered(box, reach, sc.skin_d * sc.diameter);
+    const std::vector<std::uint32_t> order = ordered.spatial_order(sorted);
+    sorted.permute(order);
+    ordered.build(sorted, &order);
+    for (std::size_t i = 0; i < sorted.size(); ++i) {
+      const std::vector<std::uint32_t> row(ordered.partners() + ordered.first(i), ordered.partners() + ordered.first(i + 1));
+      ASSERT_TRUE(std::is_sorted(row.begin(), row.end())) << "row of slot " << i;
+      ASSERT_EQ(std::set<std::uint32_t>(row.begin(), row.end()), brute_force(sorted, i, box, ordered.cutoff()))
+          << "slot " << i << " at step " << k << ", re-ordered";
+    }
     // (2) The running list, built steps ago, still holds every pair within reach.
     const NeighbourList& running = sim.neighbours();
     for (std::size_t i = 0; i < s.size(); ++i) {
