@@ -149,7 +149,7 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
   // runs of members, scanned without a branch: every candidate is written, and kept when it
   // is a partner. After a re-ordering along space (`in_cell_order`, the usual case) member p
   // is slot p, and each run starts past i.
-  const bool in_cell_order = std::is_sorted(members.begin(), members.end());
+  const bool in_cell_order = in_sorted_order || std::is_sorted(members.begin(), members.end());
 #if defined(__x86_64__)
   const bool avx512 = cpu_has_avx512();
 #endif

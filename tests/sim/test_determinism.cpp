@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include "sim/cpu.hpp"
 #include "test_helpers.hpp"
 
 namespace vdwgran {
@@ -65,10 +66,8 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
       "[run]\nseed = 5\n";
   std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic,
                                    PairKernel::timed_baseline};
-  if (__builtin_cpu_supports("avx2")) forms.push_back(PairKernel::vector_avx2);
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
-    forms.push_back(PairKernel::vector_avx512);
+  if (cpu_has_avx2()) forms.push_back(PairKernel::vector_avx2);
+  if (cpu_has_avx512()) forms.push_back(PairKernel::vector_avx512);
   for (const char* text : {kScene, dense}) {
     std::vector<std::string> hashes;
     for (PairKernel form : forms) {
