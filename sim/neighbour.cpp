@@ -144,11 +144,11 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
   const double lx = box_.lx, ly = box_.ly;
 
   // Appends the partners j > i of i within reach + skin to `out`, in a fixed order: cells by
-  // z, y, x offset, members of a cell by slot (the counting sort is stable). Cells adjacent
-  // along x are adjacent in `members`, so each (z, y) row of neighbour cells is one or two
-  // runs of members, scanned without a branch: every candidate is written, and kept when it
-  // is a partner. After a re-ordering along space (`in_cell_order`, the usual case) member p
-  // is slot p, and each run starts past i.
+  // x, y, z offset, members of a cell by slot (the counting sort is stable). Cells adjacent
+  // along z are adjacent in `members`, so each (x, y) column of neighbour cells is one run of
+  // members (z is open: no wrap), scanned without a branch: every candidate is written, and
+  // kept when it is a partner. After a re-ordering along space (`in_cell_order`, the usual
+  // case) member p is slot p, and each run starts past i.
   const bool in_cell_order = in_sorted_order || std::is_sorted(members.begin(), members.end());
 #if defined(__x86_64__)
   const bool avx512 = cpu_has_avx512();
@@ -156,28 +156,23 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
   auto append_partners = [&](std::uint32_t i, std::vector<std::uint32_t>& out) {
     int cx, cy, cz;
     g.cell_of(x[i], y[i], z[i], cx, cy, cz);
-    int ox[3], oy[3], oz[3];
+    int ox[3], oy[3];
     const int nx = neighbour_cells(cx, g.ncx, true, ox), ny = neighbour_cells(cy, g.ncy, true, oy);
-    const int nz = neighbour_cells(cz, g.ncz, false, oz);
-    int run_first[3], run_last[3], runs = 0;  // the x cells as runs of consecutive indices
-    for (int c = 0; c < nx; ++c)
-      if (runs > 0 && ox[c] == run_last[runs - 1] + 1) run_last[runs - 1] = ox[c];
-      else run_first[runs] = run_last[runs] = ox[c], ++runs;
+    const int z_first = std::max(0, cz - 1), z_last = std::min(g.ncz - 1, cz + 1);
     const std::uint32_t* const past_i = members.data() + i + 1;
-    const std::uint32_t* run_lo[18];
-    const std::uint32_t* run_hi[18];
+    const std::uint32_t* run_lo[9];
+    const std::uint32_t* run_hi[9];
     std::size_t candidates = 0;
     int scans = 0;
-    for (int a = 0; a < nz; ++a)
-      for (int b = 0; b < ny; ++b)
-        for (int r = 0; r < runs; ++r) {
-          const std::uint32_t* lo = members.data() + start[g.index(run_first[r], oy[b], oz[a])];
-          const std::uint32_t* const hi = members.data() + start[g.index(run_last[r], oy[b], oz[a]) + 1];
-          if (in_cell_order) lo = std::max(lo, past_i);
-          if (lo >= hi) continue;
-          run_lo[scans] = lo, run_hi[scans] = hi, ++scans;
-          candidates += std::size_t(hi - lo);
-        }
+    for (int a = 0; a < nx; ++a)
+      for (int b = 0; b < ny; ++b) {
+        const std::uint32_t* lo = members.data() + start[g.index(ox[a], oy[b], z_first)];
+        const std::uint32_t* const hi = members.data() + start[g.index(ox[a], oy[b], z_last) + 1];
+        if (in_cell_order) lo = std::max(lo, past_i);
+        if (lo >= hi) continue;
+        run_lo[scans] = lo, run_hi[scans] = hi, ++scans;
+        candidates += std::size_t(hi - lo);
+      }
     const double xi = x[i], yi = y[i], zi = z[i];
     std::size_t kept = out.size();
     out.resize(kept + candidates);
@@ -285,15 +280,25 @@ void NeighbourList::build_reverse() {
       std::fill(out, incidence_.data() + incidence_offset_[i + 1], padding_entry());
     }
   });
-  // The entries naming j are in increasing order, so the first has the lowest owner.
-  first_owner_block_.resize(nblocks);
+  // Per block, the blocks whose pairs its forces need: itself, and the owners of the entries
+  // naming its particles (its run's blocks just before it, and across the periodic ends of x
+  // the first or last blocks).
+  std::vector<std::vector<std::uint32_t>> needs(nblocks);
   parallel_for(nblocks, parallel, [&](std::size_t b) {
-    std::size_t lowest = b;
+    std::vector<std::uint32_t>& blocks = needs[b];
+    blocks.push_back(std::uint32_t(b));
     for (std::size_t j = b * kSumBlock; j < std::min(n, (b + 1) * kSumBlock); ++j)
-      if (reverse_offset_[j] < reverse_offset_[j + 1])
-        lowest = std::min<std::size_t>(lowest, owner_[reverse_[reverse_offset_[j]]] / kSumBlock);
-    first_owner_block_[b] = lowest;
+      for (std::size_t r = reverse_offset_[j]; r < reverse_offset_[j + 1]; ++r) {
+        const std::uint32_t owner_block = std::uint32_t(owner_[reverse_[r]] / kSumBlock);
+        if (owner_block != blocks.back()) blocks.push_back(owner_block);
+      }
+    std::sort(blocks.begin(), blocks.end());
+    blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
   });
+  needed_offset_.assign(nblocks + 1, 0);
+  for (std::size_t b = 0; b < nblocks; ++b) needed_offset_[b + 1] = needed_offset_[b] + std::uint32_t(needs[b].size());
+  needed_.resize(needed_offset_[nblocks]);
+  for (std::size_t b = 0; b < nblocks; ++b) std::copy(needs[b].begin(), needs[b].end(), needed_.begin() + needed_offset_[b]);
 }
 
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,

@@ -31,9 +31,11 @@ class NeighbourList {
  public:
   NeighbourList(PeriodicBox box, double reach, double skin) : box_(box), reach_(reach), skin_(skin) {}
 
-  // The storage order that walks the cells (z, then y, then x) with particles by slot within a
-  // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory. The cells
-  // are kept for the build that follows.
+  // The storage order that walks the cells (x, then y, then z) with particles by slot within a
+  // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory, and a run
+  // of consecutive slots is a slab across x, whose faces (Ly x Lz, the box's smallest cross
+  // section) are all that the threads' runs of blocks share. The cells are kept for the build
+  // that follows.
   std::vector<std::uint32_t> spatial_order(const State& s);
   // Rebuilds from the current positions and makes them the reference for `needs_rebuild`.
   // Per-entry contact flags survive a rebuild for the pairs that stay in the list; when the
@@ -74,9 +76,12 @@ class NeighbourList {
   // The entries whose partner is j, for j's share of the pair forces.
   const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
   const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }
-  // The lowest block (of kSumBlock slots) that owns an entry naming a particle of block b:
-  // the forces on block b are complete once the pairs of blocks first_owner_block(b)..b are.
-  std::size_t first_owner_block(std::size_t b) const { return first_owner_block_[b]; }
+  // The blocks (of kSumBlock slots) whose pairs the forces on block b need, in increasing
+  // order: b itself and every block that owns an entry naming a particle of b (all <= b: an
+  // entry's owner is its lower slot). The forces on b are complete once their pairs are.
+  const std::uint32_t* needed_blocks_begin(std::size_t b) const { return needed_.data() + needed_offset_[b]; }
+  const std::uint32_t* needed_blocks_end(std::size_t b) const { return needed_.data() + needed_offset_[b + 1]; }
+  std::size_t first_owner_block(std::size_t b) const { return needed_[needed_offset_[b]]; }
   // Whether each listed pair was in contact at the last force evaluation (new-contact counts).
   std::vector<std::uint8_t>& touching() { return touching_; }
   const std::vector<std::uint8_t>& touching() const { return touching_; }
@@ -104,7 +109,7 @@ class NeighbourList {
       cz = std::min(ncz - 1, int((z - zmin) * sz));
     }
     std::uint32_t index(int cx, int cy, int cz) const {
-      return std::uint32_t((std::size_t(cz) * ncy + cy) * ncx + cx);
+      return std::uint32_t((std::size_t(cx) * ncy + cy) * ncz + cz);
     }
   };
 
@@ -120,7 +125,7 @@ class NeighbourList {
   std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
   std::vector<std::uint32_t> incidence_offset_, incidence_;
   std::size_t incidence_group_ = 4;
-  std::vector<std::size_t> first_owner_block_;
+  std::vector<std::uint32_t> needed_offset_, needed_;
   std::vector<std::uint8_t> touching_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;

@@ -572,20 +572,23 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
 
   // The two passes fused block by block, while the block's data are still in cache: the
   // forces on a block's particles are complete once the pairs of every block that owns an
-  // entry naming them are done (list_.first_owner_block), which for most blocks is the block
-  // itself or one done just before on the same thread. The others, the first few blocks of
-  // each thread's run, wait: the thread before takes them at the end of its run, when the
-  // pairs they need (its own last ones and the first ones of the next run) are done, as they
-  // almost always are by then (Block::pairs_done holds the evaluation whose pairs are
-  // done); the rest wait for all pairs. Each block runs pairs then particles into its own
-  // sums, so the bits do not depend on the thread count or on which thread runs a block.
+  // entry naming them are done (list_.needed_blocks), which for most blocks are the block
+  // itself and ones done just before on the same thread. The others wait: the first few
+  // blocks of each thread's run (named by the run before), and the last few of the last run
+  // (named across the periodic ends of x by the first blocks of the first run). A waiting
+  // block is taken after its own run by the thread whose pairs it needs last (the thread
+  // before, for the first blocks of a run; its own, for the last blocks of the last run),
+  // when those pairs are done, as they almost always are by then (Block::pairs_done holds
+  // the evaluation whose pairs are done); the rest wait for all pairs. Each block runs pairs
+  // then particles into its own sums, so the bits do not depend on the thread count or on
+  // which thread runs a block.
   // Each thread takes a run of blocks of about equal estimated cost (7 units per listed pair,
   // 6 per particle: their costs in the two passes on the bench scenes) rather than of equal
   // count (a plug, or the denser gas at the bottom wall, puts more pairs in some blocks),
-  // counting the waiting blocks' particles to the thread before.
+  // counting the particles of a run's first, waiting, blocks to the thread before.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
   run_times_.resize(chunks);  // no allocation after the first step
-  chunk_first_.resize(chunks + 2);
+  chunk_first_.resize(chunks + 1);
   const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
     const std::size_t end = std::min(n, b * kSumBlock);
     return 7.0 * double(inputs.first[end]) + 6.0 * double(end);
@@ -602,26 +605,39 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
       chunk_first_[c] = c == chunks ? nblocks : std::max(b, c > 0 ? chunk_first_[c - 1] : 0);
     }
   }
-  chunk_first_[chunks + 1] = nblocks;
+  waiting_.assign(nblocks, 0);
+  takes_.resize(chunks);
+  for (auto& taken : takes_) taken.clear();
+  for (std::size_t c = 0; c < chunks; ++c)
+    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
+      if (!waits(b, chunk_first_[c])) continue;
+      waiting_[b] = 1;
+      // The run whose needed pairs come last: the largest share of its run done by then.
+      std::size_t taker = c, r = 0;
+      double latest = -1;
+      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b); ++d) {
+        while (*d >= chunk_first_[r + 1]) ++r;
+        const double done = double(*d + 1 - chunk_first_[r]) / double(chunk_first_[r + 1] - chunk_first_[r]);
+        if (done > latest) latest = done, taker = r;
+      }
+      takes_[taker].push_back(std::uint32_t(b));
+    }
   const long stamp = ++evaluations_;
   PhaseClock clock;
   parallel_for(chunks, parallel, [&](std::size_t c) {
-    const std::size_t b0 = chunk_first_[c], b1 = chunk_first_[c + 1];
     PhaseClock block_clock;
     double pair_time = 0, particle_time = 0;
-    for (std::size_t b = b0; b < b1; ++b) {
+    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
       pairs_of_block(b);
       __atomic_store_n(&blocks_[b].pairs_done, stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
       block_clock.lap(pair_time);
-      blocks_[b].waiting = waits(b, b0);
-      if (!blocks_[b].waiting) particles_of_block(b);
+      if (!waiting_[b]) particles_of_block(b);
       block_clock.lap(particle_time);
     }
-    for (std::size_t b = b1; b < chunk_first_[c + 2]; ++b) {  // the next run's waiting blocks
-      if (!waits(b, b1)) continue;
+    for (const std::uint32_t b : takes_[c]) {
       bool ready = true;
-      for (std::size_t d = list_.first_owner_block(b); d <= b && ready; ++d)
-        ready = __atomic_load_n(&blocks_[d].pairs_done, __ATOMIC_ACQUIRE) == stamp;
+      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b) && ready; ++d)
+        ready = __atomic_load_n(&blocks_[*d].pairs_done, __ATOMIC_ACQUIRE) == stamp;
       blocks_[b].taken = ready;
       if (ready) particles_of_block(b);
     }
@@ -629,10 +645,11 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     run_times_[c].pairs = pair_time, run_times_[c].particles = particle_time;
   });
   bool left = false;
-  for (const Block& b : blocks_) left |= b.waiting && !b.taken;
+  for (const auto& taken : takes_)
+    for (const std::uint32_t b : taken) left |= !blocks_[b].taken;
   if (left)
     parallel_for(nblocks, parallel, [&](std::size_t b) {
-      if (blocks_[b].waiting && !blocks_[b].taken) particles_of_block(b);
+      if (waiting_[b] && !blocks_[b].taken) particles_of_block(b);
     });
   // The wall time, shared out in proportion to the threads' time in each pass.
   double pair_time = 0, particle_time = 0, wall_time = 0;

@@ -102,19 +102,24 @@ class Simulation {
   // Scratch: the force on the lower slot of each listed pair (x, y, z per entry).
   std::vector<double> pair_force_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
-  // displacement, the pairs-done stamp and the flags of the waiting blocks, the choice of
-  // pair loop. Each record has cache lines of its own: threads write neighbouring blocks
-  // every step, and a line shared by two cores moves between them on every write.
+  // displacement, the pairs-done stamp, whether its particles were taken at the end of a
+  // run, the choice of pair loop. Each record has cache lines of its own: threads write
+  // neighbouring blocks every step, and a line shared by two cores moves between them on
+  // every write.
   struct alignas(64) Block {
     BlockSums sums;
     double moved = 0;           // largest squared displacement since the last neighbour build
     long pairs_done = 0;        // the evaluation whose pairs are done (for the other threads)
     double scalar_seconds = 0;  // of its scalar pair-loop trial
     std::uint8_t vector = 0;    // the vector form of the pair loop is faster
-    std::uint8_t waiting = 0;   // its particles wait for another thread's pairs
-    std::uint8_t taken = 0;     // waiting, and taken by the thread before
+    std::uint8_t taken = 0;     // waiting, and taken by its taker at the end of its run
   };
   std::vector<Block> blocks_;
+  // The schedule of an evaluation, written before the threads start and only read by them:
+  // whether each block's particles wait for another run's pairs, and per run the waiting
+  // blocks its thread takes after its own (those whose pairs finish last in that run).
+  std::vector<std::uint8_t> waiting_;
+  std::vector<std::vector<std::uint32_t>> takes_;
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
   // The next step's first half kick and drift, done by the particle pass of the last force
   // evaluation while its data were in cache (see kick_drift): positions, velocities and

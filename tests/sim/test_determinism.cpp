@@ -27,7 +27,8 @@ TEST(Determinism, SameBitsForOneAndTwoThreads) {
 }
 
 // More threads than cores, and runs of one or two blocks (8 blocks in all): the waiting blocks
-// are taken by the thread before, or, where their pairs span several runs, after all pairs.
+// are taken by the thread before, by their own (the last run's last blocks, named across the
+// periodic ends of x by the first run), or, where their pairs are not done, after all pairs.
 TEST(Determinism, SameBitsForThreeAndFiveThreads) {
   const std::string one = hash_after(1, 1000);
   EXPECT_EQ(one, hash_after(3, 1000));
@@ -90,7 +91,7 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
 // The golden hash pins the trajectory: it changes only when the physics or the numerics
 // change on purpose (then update it here and say why in the commit).
 TEST(Regression, GoldenStateHash) {
-  EXPECT_EQ(hash_after(2, 2000), "25feca8d44d50377");
+  EXPECT_EQ(hash_after(2, 2000), "13c3347a66127435");
 }
 
 }  // namespace
