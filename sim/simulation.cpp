@@ -423,6 +423,52 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
   next_.ready = true;
 }
 
+// The runs of blocks of a force evaluation on `chunks` threads, which of their blocks wait,
+// and which thread takes each waiting block (see evaluate_with). Each thread takes a run of
+// blocks of about equal estimated cost (7 units per listed pair, 6 per particle: their costs
+// in the two passes on the bench scenes) rather than of equal count (a plug, or the denser
+// gas at the bottom wall, puts more pairs in some blocks), counting the particles of a run's
+// first, waiting, blocks to the thread before. A waiting block is taken by the thread whose
+// pairs it needs last.
+void Simulation::schedule(std::size_t chunks) {
+  const std::size_t n = state_.size(), nblocks = blocks_.size();
+  run_times_.resize(chunks);  // no allocation after the first step
+  chunk_first_.resize(chunks + 1);
+  const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
+    const std::size_t end = std::min(n, b * kSumBlock);
+    return 7.0 * double(list_.first(end)) + 6.0 * double(end);
+  };
+  const auto waits = [&](std::size_t b, std::size_t run_first) { return list_.first_owner_block(b) < run_first; };
+  for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
+    std::size_t b = 0;
+    for (std::size_t c = 0; c <= chunks; ++c) {
+      double share = cost_below(nblocks) * double(c) / double(chunks);
+      if (round == 1 && c > 0 && c < chunks)
+        for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
+          share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);
+      while (b < nblocks && cost_below(b) < share) ++b;
+      chunk_first_[c] = c == chunks ? nblocks : std::max(b, c > 0 ? chunk_first_[c - 1] : 0);
+    }
+  }
+  waiting_.assign(nblocks, 0);
+  takes_.resize(chunks);
+  for (auto& taken : takes_) taken.clear();
+  for (std::size_t c = 0; c < chunks; ++c)
+    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
+      if (!waits(b, chunk_first_[c])) continue;
+      waiting_[b] = 1;
+      // The run whose needed pairs come last: the largest share of its run done by then.
+      std::size_t taker = c, r = 0;
+      double latest = -1;
+      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b); ++d) {
+        while (*d >= chunk_first_[r + 1]) ++r;
+        const double done = double(*d + 1 - chunk_first_[r]) / double(chunk_first_[r + 1] - chunk_first_[r]);
+        if (done > latest) latest = done, taker = r;
+      }
+      takes_[taker].push_back(std::uint32_t(b));
+    }
+}
+
 // The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
 //   pairs:     the one pair loop, over the list's entries (pairs i < j) of a block's rows: the
 //              contact law (h < 0) or the van der Waals law (h >= 0); the force on i is stored
@@ -470,6 +516,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const PairKernel forced = pair_kernel();
   const bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
   const long trial = timed ? evaluations_since_build_ : 0;
+  const bool new_list = evaluations_since_build_ == 0;
   ++evaluations_since_build_;
   auto pairs_of_block = [&](std::size_t b) {
     BlockSums sums;
@@ -581,47 +628,10 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // when those pairs are done, as they almost always are by then (Block::pairs_done holds
   // the evaluation whose pairs are done); the rest wait for all pairs. Each block runs pairs
   // then particles into its own sums, so the bits do not depend on the thread count or on
-  // which thread runs a block.
-  // Each thread takes a run of blocks of about equal estimated cost (7 units per listed pair,
-  // 6 per particle: their costs in the two passes on the bench scenes) rather than of equal
-  // count (a plug, or the denser gas at the bottom wall, puts more pairs in some blocks),
-  // counting the particles of a run's first, waiting, blocks to the thread before.
+  // which thread runs a block. The runs and their waiting blocks (`schedule`) are a function
+  // of the list and the thread count: made again when either changes.
   const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
-  run_times_.resize(chunks);  // no allocation after the first step
-  chunk_first_.resize(chunks + 1);
-  const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
-    const std::size_t end = std::min(n, b * kSumBlock);
-    return 7.0 * double(inputs.first[end]) + 6.0 * double(end);
-  };
-  const auto waits = [&](std::size_t b, std::size_t run_first) { return list_.first_owner_block(b) < run_first; };
-  for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
-    std::size_t b = 0;
-    for (std::size_t c = 0; c <= chunks; ++c) {
-      double share = cost_below(nblocks) * double(c) / double(chunks);
-      if (round == 1 && c > 0 && c < chunks)
-        for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
-          share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);
-      while (b < nblocks && cost_below(b) < share) ++b;
-      chunk_first_[c] = c == chunks ? nblocks : std::max(b, c > 0 ? chunk_first_[c - 1] : 0);
-    }
-  }
-  waiting_.assign(nblocks, 0);
-  takes_.resize(chunks);
-  for (auto& taken : takes_) taken.clear();
-  for (std::size_t c = 0; c < chunks; ++c)
-    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
-      if (!waits(b, chunk_first_[c])) continue;
-      waiting_[b] = 1;
-      // The run whose needed pairs come last: the largest share of its run done by then.
-      std::size_t taker = c, r = 0;
-      double latest = -1;
-      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b); ++d) {
-        while (*d >= chunk_first_[r + 1]) ++r;
-        const double done = double(*d + 1 - chunk_first_[r]) / double(chunk_first_[r + 1] - chunk_first_[r]);
-        if (done > latest) latest = done, taker = r;
-      }
-      takes_[taker].push_back(std::uint32_t(b));
-    }
+  if (new_list || chunk_first_.size() != chunks + 1) schedule(chunks);
   const long stamp = ++evaluations_;
   PhaseClock clock;
   parallel_for(chunks, parallel, [&](std::size_t c) {

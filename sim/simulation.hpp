@@ -88,6 +88,7 @@ class Simulation {
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
   void evaluate_with(const Vdw& vdw, Pass pass);
+  void schedule(std::size_t chunks);
   void close_books(Pass pass);
   double mechanical_energy() const;
 
