@@ -81,5 +81,35 @@ TEST(Neighbour, EqualsBruteForceAfterManyStepsAndRebuilds) {
   EXPECT_GT(sim.neighbours().builds(), 20) << "the test must cross many rebuilds";
 }
 
+// A box long in x, several blocks of slots: storage runs along x first (the x cell never
+// decreases with the slot), and each block lists exactly the blocks whose entries name its
+// particles, itself included; the last block needs the first (pairs across the periodic ends).
+TEST(Neighbour, BlocksNeededAreTheOwnersOfTheEntriesNamingTheirParticles) {
+  Scene sc = test::scene("[particles]\nfilling_fraction = 0.3\n[box]\nsize_d = [40.0, 6.0, 6.0]\n"
+                         "[drive]\namplitude_d = 0.5\n[init]\nspeed = 0.05\n");
+  Simulation sim(sc);
+  for (int k = 0; k < 200; ++k) sim.step(false);
+  const State& s = sim.state();
+  const NeighbourList& list = sim.neighbours();
+  const std::size_t n = s.size(), nblocks = (n + kSumBlock - 1) / kSumBlock;
+  ASSERT_GE(nblocks, 3u);
+  // The reference positions are those of the last build, whose storage order it made.
+  const double lx = sim.derived().box[0];
+  const int ncx = std::max(1, int(lx / list.cutoff()));
+  const auto x_cell = [&](std::size_t i) { return std::min(ncx - 1, int(list.reference_x()[i] * (ncx / lx))); };
+  for (std::size_t i = 1; i < n; ++i) ASSERT_LE(x_cell(i - 1), x_cell(i)) << "slot " << i;
+  std::vector<std::set<std::uint32_t>> needs(nblocks);
+  for (std::size_t b = 0; b < nblocks; ++b) needs[b].insert(std::uint32_t(b));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = list.first(i); e < list.first(i + 1); ++e)
+      needs[list.partner(e) / kSumBlock].insert(std::uint32_t(i / kSumBlock));
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    const std::vector<std::uint32_t> listed(list.needed_blocks_begin(b), list.needed_blocks_end(b));
+    EXPECT_EQ(listed, std::vector<std::uint32_t>(needs[b].begin(), needs[b].end())) << "block " << b;
+    EXPECT_EQ(list.first_owner_block(b), *needs[b].begin());
+  }
+  EXPECT_TRUE(needs[nblocks - 1].count(0)) << "the last block needs the first across x's periodic ends";
+}
+
 }  // namespace
 }  // namespace vdwgran
