@@ -1,5 +1,6 @@
-// Whole-step cost of the benchmark scenes (issue 5): ns per particle-step, 1 and 2 threads, and
-// of two 1-thread runs at once (BM_TwoRuns*: the machine's own limit on two threads).
+// Whole-step cost of the benchmark scenes (issue 5): ns per particle-step, 1 and 2 threads, the
+// 2-thread speed-up within one run (BM_Alternating*), and of two 1-thread runs at once
+// (BM_TwoRuns*: the machine's own limit on two threads).
 //   build/bench/bench_step --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Scenes: the paper box (160 x 20 x 18.5 d) at dt = 1e-6 s with the dilute initial gas at
 // phi = 0.10 (N = 11,306) and 0.20 (N = 22,613), and a dense state: an FCC block holding 80%
@@ -7,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -80,6 +82,31 @@ void run_two_at_once(benchmark::State& st, const vdwgran::Scene& scene) {
   st.counters["N"] = double(sims[0]->derived().n_particles);
 }
 
+// One run whose thread count alternates, 1 then 2 then 2 then 1 and so on, every 100 timed
+// steps (10 untimed steps after each switch: the second thread wakes, the data move back to
+// its core): the 2-thread speed-up measured on the same state at the same minute, which the
+// drifts of this shared machine (up to 1.5x between minutes) leave alone.
+void run_alternating(benchmark::State& st, const vdwgran::Scene& scene) {
+  omp_set_num_threads(2);
+  Simulation sim(scene);
+  for (int k = 0; k < 200; ++k) sim.step(false);
+  double seconds[2] = {0, 0};
+  long iteration = 0;
+  for (auto _ : st) {
+    for (int half = 0; half < 2; ++half) {
+      const int threads = 1 + ((half + iteration) % 2);
+      omp_set_num_threads(threads);
+      for (int k = 0; k < 10; ++k) sim.step(false);
+      const auto start = std::chrono::steady_clock::now();
+      for (int k = 0; k < 100; ++k) sim.step(false);
+      seconds[threads - 1] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    ++iteration;
+  }
+  st.counters["speedup"] = seconds[0] / seconds[1];
+  st.counters["N"] = double(sim.derived().n_particles);
+}
+
 void BM_DiluteGas010(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
@@ -92,10 +119,21 @@ void BM_TwoRunsAmorphousPlug020(benchmark::State& st) {
   run_two_at_once(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
 }
 
+void BM_AlternatingDiluteGas010(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.10)); }
+void BM_AlternatingDiluteGas020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.20)); }
+void BM_AlternatingDensePlug020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dense_plug(0.20)); }
+void BM_AlternatingAmorphousPlug020(benchmark::State& st) {
+  run_alternating(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
+}
+
 BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AmorphousPlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AlternatingDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AlternatingDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AlternatingDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AlternatingAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);

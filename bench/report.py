@@ -2,8 +2,10 @@
 """`make bench`: runs bench_step (Google Benchmark, repetitions) and prints the issue-5 table.
 
 Medians over the repetitions, which run in random order (a slow stretch of this shared machine
-then slows every column alike); the 2-thread speed-up is the ratio of the medians measured in
-the same invocation. Targets: <= 11 ns (phi = 0.10) and <= 18 ns (phi = 0.20) per
+then slows every column alike). "2t x" is the 2-thread speed-up within one run whose thread
+count alternates every 100 steps (BM_Alternating*: the same state at the same minute, which the
+machine's drifts of up to 1.5x between minutes leave alone); "(medians)" the ratio of the 1- and
+2-thread medians, whose repetitions fall in different minutes. Targets: <= 11 ns (phi = 0.10) and <= 18 ns (phi = 0.20) per
 particle-step on one core, >= 1.8x on two threads. The peer (LAMMPS granular, same scene,
 this machine): 33 and 53 ns.
 
@@ -39,7 +41,7 @@ def main():
         return xs[len(xs) // 2] if len(xs) % 2 else 0.5 * (xs[len(xs) // 2 - 1] + xs[len(xs) // 2])
 
     print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
-          f" {'2 runs x':>8s} {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s} {'2t balance':>10s}")
+          f" {'(medians)':>9s} {'2 runs x':>8s} {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s} {'2t balance':>10s}")
     for name in LABEL:
         one, two = table.get((name, 1), []), table.get((name, 2), [])
         if not one:
@@ -48,13 +50,16 @@ def main():
         ns2 = median([r["ns_per_particle_step"] for r in two]) if two else float("nan")
         pick = lambda key: median([r[key] for r in one])
         balance = median([r["thread_balance"] for r in two]) if two else float("nan")
+        alternating = table.get(("Alternating" + name, 1), [])
+        speedup = median([r["speedup"] for r in alternating]) if alternating else float("nan")
         at_once = table.get(("TwoRuns" + name, 1), [])
         ceiling = 2 * ns1 / median([r["ns_per_particle_step"] for r in at_once]) if at_once else float("nan")
-        print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {ns1 / ns2:5.2f} "
-              f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} {ceiling:8.2f} "
+        print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {speedup:5.2f} "
+              f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
               f"{100 * pick('share_walls_integration'):8.0f}% {100 * pick('share_neighbours'):4.0f}% {balance:10.2f}")
     print(f"(medians of {reps} repetitions in random order; output: none on steps that write nothing;"
+          f" 2t x: 1 and 2 threads alternated every 100 steps in one run; (medians): ns/ps 1t over 2t;"
           f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x)")
 
 
