@@ -429,10 +429,27 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 // in the two passes on the bench scenes) rather than of equal count (a plug, or the denser
 // gas at the bottom wall, puts more pairs in some blocks), counting the particles of a run's
 // first, waiting, blocks to the thread before. A waiting block is taken by the thread whose
-// pairs it needs last.
+// pairs it needs last. The shares follow the threads' measured pace: on a shared machine one
+// core can run 1.5x slower than the other for minutes, and the boundary blocks cost more than
+// the estimate (their data cross between the cores); each schedule moves half the way to the
+// split that would have balanced the runs measured since the last. Which thread runs which
+// blocks changes the speed only, never the bits.
 void Simulation::schedule(std::size_t chunks) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  run_times_.resize(chunks);  // no allocation after the first step
+  if (run_times_.size() != chunks) {
+    run_times_.assign(chunks, RunTimes{});
+    pace_.assign(chunks, 1.0);
+  }
+  bool measured = chunks > 1;
+  for (const RunTimes& r : run_times_) measured &= r.busy > 0 && r.cost > 0;
+  if (measured) {
+    double mean = 0;
+    for (const RunTimes& r : run_times_) mean += r.busy / r.cost / double(chunks);
+    for (std::size_t c = 0; c < chunks; ++c)  // within [0.5, 2]: no run is left empty
+      pace_[c] = std::clamp(0.5 * pace_[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean, 0.5, 2.0);
+  }
+  double inverse_pace = 0;
+  for (const double p : pace_) inverse_pace += 1.0 / p;
   chunk_first_.resize(chunks + 1);
   const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
     const std::size_t end = std::min(n, b * kSumBlock);
@@ -441,8 +458,10 @@ void Simulation::schedule(std::size_t chunks) {
   const auto waits = [&](std::size_t b, std::size_t run_first) { return list_.first_owner_block(b) < run_first; };
   for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
     std::size_t b = 0;
+    double before = 0;  // the share of the runs before c
     for (std::size_t c = 0; c <= chunks; ++c) {
-      double share = cost_below(nblocks) * double(c) / double(chunks);
+      double share = cost_below(nblocks) * before;
+      if (c < chunks) before += 1.0 / pace_[c] / inverse_pace;
       if (round == 1 && c > 0 && c < chunks)
         for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
           share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);
@@ -467,6 +486,10 @@ void Simulation::schedule(std::size_t chunks) {
       }
       takes_[taker].push_back(std::uint32_t(b));
     }
+  for (std::size_t c = 0; c < chunks; ++c) {
+    run_times_[c].cost = cost_below(chunk_first_[c + 1]) - cost_below(chunk_first_[c]);
+    run_times_[c].busy = 0;
+  }
 }
 
 // The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
@@ -653,6 +676,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     }
     block_clock.lap(particle_time);
     run_times_[c].pairs = pair_time, run_times_[c].particles = particle_time;
+    run_times_[c].busy += pair_time + particle_time;
   });
   bool left = false;
   for (const auto& taken : takes_)

@@ -131,11 +131,17 @@ class Simulation {
   } next_;
   long evaluations_ = 0;
   long evaluations_since_build_ = 0;
-  // Per thread's run of blocks: seconds in each pass (a line each), and the runs' first blocks.
+  // Per thread's run of blocks (a line each): seconds in each pass at the last evaluation,
+  // the run's estimated cost, and its seconds in both passes since it was scheduled; and the
+  // runs' first blocks.
   struct alignas(64) RunTimes {
     double pairs = 0, particles = 0;
+    double cost = 0, busy = 0;
   };
   std::vector<RunTimes> run_times_;
+  // Per run, its thread's measured seconds per unit of estimated cost, relative to the mean
+  // (1 where the threads are alike): the schedule gives a slower thread less.
+  std::vector<double> pace_;
   std::vector<std::size_t> chunk_first_;
   BlockSums last_{};  // the totals of the last evaluation
   StepTimers timers_{};
