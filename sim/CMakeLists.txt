@@ -3,6 +3,7 @@ add_library(vdwgran_sim STATIC
   params.cpp
   init.cpp
   neighbour.cpp
+  parallel.cpp
   simulation.cpp
   files.cpp
   checkpoint.cpp

@@ -1,6 +1,8 @@
 // The one way sim/ runs loops on threads.
 #pragma once
 #include <cstddef>
+#include <memory>
+#include <type_traits>
 
 #include <omp.h>
 
@@ -10,18 +12,40 @@ namespace vdwgran {
 // costs microseconds, more than a small system's whole step. Threads never change results.
 inline constexpr std::size_t kParallelMin = 1024;
 
-// The threads a parallel_for may use.
+// The threads a parallel_for may use: OpenMP's setting (OMP_NUM_THREADS, omp_set_num_threads,
+// `vdwgran run --threads`).
 inline std::size_t threads_available() { return std::size_t(omp_get_max_threads()); }
 
-// body(k) for k in [0, count): split statically over the OpenMP threads when `parallel`.
+namespace detail {
+using Task = void (*)(void* body, std::size_t begin, std::size_t end);
+// Runs task(body, begin, end) on `threads` threads (the caller and threads - 1 workers of its
+// own team), thread t over [count t / threads, count (t + 1) / threads); returns when all are
+// done. An exception on the calling thread is rethrown once the workers are done; one on a
+// worker ends the program (as in an OpenMP region).
+void run_on_team(std::size_t count, std::size_t threads, Task task, void* body);
+}  // namespace detail
+
+// body(k) for k in [0, count): split statically over threads_available() threads when
+// `parallel` (k = c on thread c when count equals the thread count). The workers are a team
+// of the calling thread that waits for the next loop spinning (sleeping when nothing comes for
+// a while, or when there are more threads than cores): handing an empty loop over and waiting
+// for it costs 0.2-1 us here, against 2.4-3 us for an OpenMP parallel region, and a 2-thread
+// step of the phi = 0.10 gas (about 65 us) is 7% faster.
 template <class Body>
 void parallel_for(std::size_t count, bool parallel, Body&& body) {
-  if (!parallel) {
+  const std::size_t threads = parallel && count > 1 ? threads_available() : 1;
+  if (threads <= 1) {
     for (std::size_t k = 0; k < count; ++k) body(k);
     return;
   }
-#pragma omp parallel for schedule(static)
-  for (std::size_t k = 0; k < count; ++k) body(k);
+  using B = std::remove_reference_t<Body>;
+  detail::run_on_team(
+      count, threads,
+      [](void* b, std::size_t begin, std::size_t end) {
+        B& f = *static_cast<B*>(b);
+        for (std::size_t k = begin; k < end; ++k) f(k);
+      },
+      const_cast<void*>(static_cast<const void*>(std::addressof(body))));
 }
 
 }  // namespace vdwgran
