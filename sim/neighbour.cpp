@@ -13,16 +13,16 @@
 namespace vdwgran {
 namespace {
 
-// The distinct cells at offsets -1, 0, +1 from c along a side of n cells (periodic or not),
-// in increasing order.
-int neighbour_cells(int c, int n, bool periodic, int out[3]) {
+// The distinct cells at offsets -1, 0, +1 from c along a periodic side of n cells, in
+// increasing order.
+int neighbour_cells(int c, int n, int out[3]) {
   int k = 0;
-  if (n >= 3 || !periodic) {  // distinct cells (fewer at an open end)
-    if (periodic && c == n - 1) out[k++] = 0;
+  if (n >= 3) {  // three distinct cells
+    if (c == n - 1) out[k++] = 0;
     if (c > 0) out[k++] = c - 1;
     out[k++] = c;
     if (c + 1 < n) out[k++] = c + 1;
-    if (periodic && c == 0) out[k++] = n - 1;
+    if (c == 0) out[k++] = n - 1;
     return k;
   }
   for (int o = -1; o <= 1; ++o) {  // a periodic side of one or two cells
@@ -157,7 +157,7 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
     int cx, cy, cz;
     g.cell_of(x[i], y[i], z[i], cx, cy, cz);
     int ox[3], oy[3];
-    const int nx = neighbour_cells(cx, g.ncx, true, ox), ny = neighbour_cells(cy, g.ncy, true, oy);
+    const int nx = neighbour_cells(cx, g.ncx, ox), ny = neighbour_cells(cy, g.ncy, oy);
     const int z_first = std::max(0, cz - 1), z_last = std::min(g.ncz - 1, cz + 1);
     const std::uint32_t* const past_i = members.data() + i + 1;
     const std::uint32_t* run_lo[9];
@@ -281,8 +281,8 @@ void NeighbourList::build_reverse() {
     }
   });
   // Per block, the blocks whose pairs its forces need: itself, and the owners of the entries
-  // naming its particles (its run's blocks just before it, and across the periodic ends of x
-  // the first or last blocks).
+  // naming its particles (the blocks just before it, and for the last blocks, across the
+  // periodic ends of x, the first ones).
   std::vector<std::vector<std::uint32_t>> needs(nblocks);
   parallel_for(nblocks, parallel, [&](std::size_t b) {
     std::vector<std::uint32_t>& blocks = needs[b];
