@@ -1,5 +1,6 @@
 #include "sim/parallel.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -11,9 +12,22 @@
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
+#if defined(__linux__)
+#include <sched.h>
+#endif
 
 namespace vdwgran::detail {
 namespace {
+
+// The cores this process may run on: its affinity mask where there is one (Slurm's -c, a
+// cgroup's cpuset, taskset), else the machine's.
+std::size_t usable_cores() {
+#if defined(__linux__)
+  cpu_set_t mask;
+  if (sched_getaffinity(0, sizeof(mask), &mask) == 0) return std::size_t(std::max(1, CPU_COUNT(&mask)));
+#endif
+  return std::max(1u, std::thread::hardware_concurrency());
+}
 
 void pause() {
 #if defined(__x86_64__)
@@ -26,12 +40,12 @@ void pause() {
 // The workers of one calling thread. A loop is published by bumping `epoch_` (the loop's
 // fields are written before, read after: release / acquire); each worker runs its share and
 // counts itself in `finished_`. Between loops a worker spins for up to kSpin, then sleeps on
-// the condition variable; it never spins when the team has more threads than the machine
-// has cores (a spinning thread would take a core from one that works).
+// the condition variable; it never spins when the team has more threads than the process has
+// cores (a spinning thread would take a core from one that works).
 class Team {
  public:
   explicit Team(std::size_t threads) : threads_(threads) {
-    spin_ = threads <= std::max(1u, std::thread::hardware_concurrency());
+    spin_ = threads <= usable_cores();
     for (std::size_t t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
   }
   ~Team() {
