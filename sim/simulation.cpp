@@ -436,20 +436,20 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 // blocks changes the speed only, never the bits.
 void Simulation::schedule(std::size_t chunks) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  if (run_times_.size() != chunks) {
-    run_times_.assign(chunks, RunTimes{});
-    pace_.assign(chunks, 1.0);
-  }
+  if (paces_.size() <= chunks) paces_.resize(chunks + 1);
+  std::vector<double>& pace = paces_[chunks];  // kept when the thread count changes and back
+  if (pace.size() != chunks) pace.assign(chunks, 1.0);
+  if (run_times_.size() != chunks) run_times_.assign(chunks, RunTimes{});
   bool measured = chunks > 1;
   for (const RunTimes& r : run_times_) measured &= r.busy > 0 && r.cost > 0;
   if (measured) {
     double mean = 0;
     for (const RunTimes& r : run_times_) mean += r.busy / r.cost / double(chunks);
     for (std::size_t c = 0; c < chunks; ++c)  // within [0.5, 2]: no run is left empty
-      pace_[c] = std::clamp(0.5 * pace_[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean, 0.5, 2.0);
+      pace[c] = std::clamp(0.5 * pace[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean, 0.5, 2.0);
   }
   double inverse_pace = 0;
-  for (const double p : pace_) inverse_pace += 1.0 / p;
+  for (const double p : pace) inverse_pace += 1.0 / p;
   chunk_first_.resize(chunks + 1);
   const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
     const std::size_t end = std::min(n, b * kSumBlock);
@@ -461,7 +461,7 @@ void Simulation::schedule(std::size_t chunks) {
     double before = 0;  // the share of the runs before c
     for (std::size_t c = 0; c <= chunks; ++c) {
       double share = cost_below(nblocks) * before;
-      if (c < chunks) before += 1.0 / pace_[c] / inverse_pace;
+      if (c < chunks) before += 1.0 / pace[c] / inverse_pace;
       if (round == 1 && c > 0 && c < chunks)
         for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
           share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);

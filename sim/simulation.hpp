@@ -140,8 +140,9 @@ class Simulation {
   };
   std::vector<RunTimes> run_times_;
   // Per run, its thread's measured seconds per unit of estimated cost, relative to the mean
-  // (1 where the threads are alike): the schedule gives a slower thread less.
-  std::vector<double> pace_;
+  // (1 where the threads are alike): the schedule gives a slower thread less. One set per
+  // thread count (paces_[chunks]).
+  std::vector<std::vector<double>> paces_;
   std::vector<std::size_t> chunk_first_;
   BlockSums last_{};  // the totals of the last evaluation
   StepTimers timers_{};
