@@ -5,9 +5,9 @@ Medians over the repetitions, which run in random order (a slow stretch of this 
 then slows every column alike). "2t x" is the 2-thread speed-up within one run whose thread
 count alternates every 100 steps (BM_Alternating*: the same state at the same minute, which the
 machine's drifts of up to 1.5x between minutes leave alone); "(medians)" the ratio of the 1- and
-2-thread medians, whose repetitions fall in different minutes. Targets: <= 11 ns (phi = 0.10) and <= 18 ns (phi = 0.20) per
-particle-step on one core, >= 1.8x on two threads. The peer (LAMMPS granular, same scene,
-this machine): 33 and 53 ns.
+2-thread medians, whose repetitions fall in different minutes. Targets: <= 11 ns (phi = 0.10)
+and <= 18 ns (phi = 0.20) per particle-step on one core, >= 1.8x on two threads. The peer
+(LAMMPS granular, same scene, this machine): 33 and 53 ns.
 
 "2 runs x" is what the machine allows two threads: two 1-thread runs of the scene at once
 (BM_TwoRuns*, each on a thread of its own, nothing shared but the hardware) do
