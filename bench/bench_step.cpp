@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -70,9 +71,12 @@ void run_two_at_once(benchmark::State& st, const vdwgran::Scene& scene) {
   });
   const long steps_per_iteration = 200;
   long steps = 0;
+  double seconds[2] = {0, 0};  // each run's own
   for (auto _ : st) {
     on_two_threads([&](int k) {
+      const auto start = std::chrono::steady_clock::now();
       for (long s = 0; s < steps_per_iteration; ++s) sims[k]->step(false);
+      seconds[k] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     });
     steps += steps_per_iteration;
   }
@@ -80,6 +84,8 @@ void run_two_at_once(benchmark::State& st, const vdwgran::Scene& scene) {
   st.counters["ns_per_particle_step"] =
       benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   st.counters["N"] = double(sims[0]->derived().n_particles);
+  // The slower run's time over the faster's: above 1 when one core of the machine is slower.
+  st.counters["core_ratio"] = std::max(seconds[0], seconds[1]) / std::min(seconds[0], seconds[1]);
 }
 
 // One run whose thread count alternates, 1 then 2 then 2 then 1 and so on, every 100 timed

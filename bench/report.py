@@ -11,7 +11,10 @@ and <= 18 ns (phi = 0.20) per particle-step on one core, >= 1.8x on two threads.
 
 "2 runs x" is what the machine allows two threads: two 1-thread runs of the scene at once
 (BM_TwoRuns*, each on a thread of its own, nothing shared but the hardware) do
-2 x (1-thread ns) / (ns of each) times the work of one run alone.
+2 x (1-thread ns) / (ns of each) times the work of one run alone. When one of those two runs
+took more than 10% longer than the other, one core was slower than the other (on a shared
+machine that lasts minutes), and the table says so: its 2-thread numbers are then below what a
+quiet machine gives.
 """
 import json
 import subprocess
@@ -42,6 +45,7 @@ def main():
 
     print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
           f" {'(medians)':>9s} {'2 runs x':>8s} {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s} {'2t balance':>10s}")
+    uneven = []
     for name in LABEL:
         one, two = table.get((name, 1), []), table.get((name, 2), [])
         if not one:
@@ -54,6 +58,8 @@ def main():
         speedup = median([r["speedup"] for r in alternating]) if alternating else float("nan")
         at_once = table.get(("TwoRuns" + name, 1), [])
         ceiling = 2 * ns1 / median([r["ns_per_particle_step"] for r in at_once]) if at_once else float("nan")
+        if at_once and median([r["core_ratio"] for r in at_once]) > 1.1:
+            uneven.append(f"{LABEL[name]} ({median([r['core_ratio'] for r in at_once]):.2f}x)")
         print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {speedup:5.2f} "
               f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
@@ -61,6 +67,9 @@ def main():
     print(f"(medians of {reps} repetitions in random order; output: none on steps that write nothing;"
           f" 2t x: 1 and 2 threads alternated every 100 steps in one run; (medians): ns/ps 1t over 2t;"
           f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x)")
+    if uneven:
+        print("uneven cores: of two 1-thread runs at once, one took longer than the other by (median) "
+              + ", ".join(uneven) + "; the 2-thread numbers of those scenes are below a quiet machine's")
 
 
 if __name__ == "__main__":
