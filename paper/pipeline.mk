@@ -14,21 +14,23 @@ RERUN     ?=
 CHECK_JOBS ?= 2
 
 FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
+# The crystallization search (paper/search/): drawn like a figure, never part of `figures`.
+SEARCH_TARGETS := search
 PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_DIR) \
   --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
   --threads $(THREADS)
 rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
 
-.PHONY: $(FIGURE_TARGETS) figures check log estimate demo pipeline-help
+.PHONY: $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures check log estimate demo pipeline-help
 
 $(VDWGRAN):
 	$(MAKE) build
 
 ifneq ($(filter estimate,$(MAKECMDGOALS)),)
 # `make estimate SCALE=paper fig2`: the figure names only choose what to estimate.
-$(FIGURE_TARGETS) figures: estimate ; @:
+$(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: estimate ; @:
 else
-$(FIGURE_TARGETS) figures: $(VDWGRAN)
+$(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: $(VDWGRAN)
 	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) \
 	  -o $(PIPE_DIR)/$@.mk $(if $(filter figures,$@),$(FIGURE_TARGETS),$@)
 	@$(MAKE) --no-print-directory -f $(PIPE_DIR)/$@.mk all
@@ -52,6 +54,8 @@ pipeline-help:
 	@echo "Figures (paper/README.md says what each reproduces):"
 	@echo "  make fig1 .. fig7        one figure -> paper/figures/figN.{pdf,png,prov.json}"
 	@echo "  make figures             all seven (make -j2 figures: two simulations at a time)"
+	@echo "  make -j2 search          the crystallization search (paper/search/): 30 s runs,"
+	@echo "                           crystalline fraction and solid clusters over time"
 	@echo "  make reproduction-checks the side claims of paper/checks/checks.toml -> paper/figures/checks.*"
 	@echo "  make steadiness          observables over time of the Fig. 3/4 and checks runs"
 	@echo "  make thresholds          phase sequence and thresholds along the Fig. 3/4 paths"

@@ -35,10 +35,12 @@ def read_run_events(path):
 def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
     """vdwgran run into DATA/runs/H, then DATA/runs/H/done.json.
 
-    A run that was cut off (a checkpoint and no done.json) and started by this very
-    executable (DATA/runs/H/simulator.json) is continued with --resume, which gives the bits
-    of an uncut run; any other is emptied and run afresh, and so is every run with `force`
-    (RERUN=1). Holds DATA/runs/H.lock meanwhile, so two makes sharing a state point (make fig3
+    The executable that starts a run is copied into it (DATA/runs/H/vdwgran, its SHA-256 in
+    DATA/runs/H/simulator.json): a run that was cut off (a checkpoint and no done.json) is
+    continued with --resume by that copy, which gives the bits of an uncut run however the
+    checkout was rebuilt since (a 100 s run survives the commits made while it computes); one
+    without its copy is continued only by the very executable that started it, and otherwise
+    emptied and run afresh, as is every run with `force` (RERUN=1). Holds DATA/runs/H.lock meanwhile, so two makes sharing a state point (make fig3
     & make fig5) never write one run directory at once; without `force`, a run another make
     finished while this one waited is kept."""
     rd = run_dir(data_dir, point)
@@ -48,7 +50,11 @@ def simulate(point, data_dir, vdwgran, launch="", threads=1, force=True):
         if not force and (rd / "done.json").exists() and (rd / "traj.h5").exists():
             print(f"run      {describe(point)}: made meanwhile by another make", flush=True)
             return
-        _simulate(point, data_dir, vdwgran, launch, threads, None if force else cut_off_at(point, rd, vdwgran))
+        resume = None if force else cut_off_at(point, rd, vdwgran)
+        if resume is None:
+            _simulate(point, data_dir, vdwgran, launch, threads)
+        else:
+            _simulate(point, data_dir, resume[1], launch, threads, resume[0])
 
 
 def simulator_identity(vdwgran):
@@ -57,9 +63,20 @@ def simulator_identity(vdwgran):
     return sha256_file(shutil.which(vdwgran) or vdwgran)
 
 
+def kept_executable(rd):
+    """The copy of the executable that started the run in rd, when it is intact, or None."""
+    kept = rd / "vdwgran"
+    try:
+        started_by = read_json(rd / "simulator.json")["sha256"]
+    except (OSError, ValueError, KeyError):
+        return None
+    return kept if kept.exists() and sha256_file(kept) == started_by else None
+
+
 def cut_off_at(point, rd, vdwgran):
-    """The step of the last checkpoint of a run of this point that stopped before its end
-    (interrupted, killed, machine gone) and was started by this very executable, or None."""
+    """(step of the last checkpoint, executable to continue with) of a run of this point that
+    stopped before its end (interrupted, killed, machine gone), or None: continued by the
+    copy of the executable that started it, or, without one, only by that very executable."""
     events_path = rd / "events.jsonl"
     if (rd / "done.json").exists() or not (rd / "checkpoint.h5").exists() or not events_path.exists():
         return None
@@ -77,9 +94,12 @@ def cut_off_at(point, rd, vdwgran):
         return None
     if checkpoints[-1] >= point["steps"] and not any(e.get("event") == "end" for e in lines):
         return None  # cut between its last checkpoint and its end line: nothing to continue
+    kept = kept_executable(rd)
+    if kept is not None:
+        return checkpoints[-1], str(kept.resolve())
     if started_by != simulator_identity(vdwgran):
         return None
-    return checkpoints[-1]
+    return checkpoints[-1], vdwgran
 
 
 def _simulate(point, data_dir, vdwgran, launch, threads, resume_from=None):
@@ -89,8 +109,14 @@ def _simulate(point, data_dir, vdwgran, launch, threads, resume_from=None):
             if child.name != "analyze.args.json":
                 shutil.rmtree(child) if child.is_dir() else child.unlink()
     rd.mkdir(parents=True, exist_ok=True)
-    if resume_from is None:  # which build started it: only that one may continue it
-        write_atomic(rd / "simulator.json", dumps({"sha256": simulator_identity(vdwgran)}))
+    if resume_from is None:  # which build started it: it is kept, and only it may continue it
+        exe = Path(shutil.which(vdwgran) or vdwgran)
+        tmp = rd / "vdwgran.tmp"
+        shutil.copy2(exe, tmp)
+        tmp.replace(rd / "vdwgran")
+        write_atomic(rd / "simulator.json", dumps({"sha256": sha256_file(rd / "vdwgran"),
+                                                   "copied_from": str(exe)}))
+        vdwgran = str((rd / "vdwgran").resolve())
     cmd = shlex.split(launch) + [vdwgran, "run", point["template"], "-o", str(rd),
                                  "--threads", str(threads), "-q"]
     for s in point["sets"]:

@@ -12,7 +12,8 @@ import subprocess
 import tomllib
 from pathlib import Path
 
-FIGURES = [f"fig{n}" for n in range(1, 8)]
+# The figures, and the crystallization search (paper/search/): a sweep drawn like a figure.
+FIGURES = [f"fig{n}" for n in range(1, 8)] + ["search"]
 SCALES = ["smoke", "quick", "paper"]
 # The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
 HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]
@@ -92,6 +93,40 @@ def scale_axes(sweep, scale, table="axes"):
     return axes
 
 
+def run_length(sweep, scale, sc):
+    """Steps and output intervals at this scale: the scale's, or the sweep's own where it
+    needs longer runs than the figures (the search: [scales.quick.run]); never the physics."""
+    own = sweep.get("scales", {}).get(scale, {}).get("run", {})
+    unknown = sorted(set(own) - {"steps", "snapshot_every", "thermo_every"})
+    if unknown:
+        raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.run.{unknown[0]}: allowed "
+                         f"steps, snapshot_every, thermo_every")
+    return {k: own.get(k, sc[k]) for k in ("steps", "snapshot_every", "thermo_every")}
+
+
+def states(sweep, scale, table):
+    """The swept values of each state point: the product of the axes at this scale, or, where
+    the sweep lists its points ([[points]], each a table of the axes' values: a search that
+    tries chosen combinations, not a grid), those of the points whose values the scale's axes
+    keep."""
+    axes = scale_axes(sweep, scale, table)
+    listed = sweep.get("points")
+    if listed is None:
+        return [dict(zip(axes.keys(), combo)) for combo in itertools.product(*axes.values())]
+    out = []
+    for i, point in enumerate(listed):
+        if set(point) != set(sweep["axes"]):
+            raise SweepError(f"{sweep['dir']}/sweep.toml: points[{i}] sets {sorted(point)}; "
+                             f"each point gives exactly the axes {sorted(sweep['axes'])}")
+        for key, value in point.items():
+            if value not in sweep["axes"][key]:
+                raise SweepError(f"{sweep['dir']}/sweep.toml: points[{i}].{key} = {value!r} "
+                                 f"is not in axes.{key}")
+        if all(point[k] in axes[k] for k in axes):
+            out.append({k: point[k] for k in sweep["axes"]})
+    return out
+
+
 def vdwgran_info(vdwgran, scene, sets):
     cmd = [vdwgran, "info", str(scene), "--json"]
     for s in sets:
@@ -121,19 +156,18 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
     sweep = load_figure(paper_dir, figure)
     template = Path(sweep["dir"]) / sweep.get("scene", "scene.toml")
     lz = vdwgran_info(vdwgran, template, [])["scene"]["box"]["size_d"][2]
+    length = run_length(sweep, scale, sc)
     base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}",
-            f"run.steps={set_text(sc['steps'])}",
-            f"run.snapshot_every={set_text(sc['snapshot_every'])}",
-            f"run.thermo_every={set_text(sc['thermo_every'])}"]
+            f"run.steps={set_text(length['steps'])}",
+            f"run.snapshot_every={set_text(length['snapshot_every'])}",
+            f"run.thermo_every={set_text(length['thermo_every'])}"]
     if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
         base.append(f"run.dt={set_text(sc['dt'])}")
     variants = parse_hshift(hshift) or [(None, None)]
     out = {}
     for label, shift in variants:
-        axes = scale_axes(sweep, scale, "axes" if shift is None else "hshift_axes")
         points = []
-        for combo in itertools.product(*axes.values()):
-            state = dict(zip(axes.keys(), combo))
+        for state in states(sweep, scale, "axes" if shift is None else "hshift_axes"):
             sets = base + [f"{k}={set_text(v)}" for k, v in state.items()]
             if shift is not None:
                 state["vdw.shift_scale"] = shift
@@ -142,8 +176,9 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
             points.append({"hash": info["scene_hash"], "figure": figure, "scale": scale,
                            "variant": variant_name(figure, label), "state": state,
                            "template": str(template), "sets": sets,
-                           "analyze_args": list(scales.get("analyze_args", [])),
+                           "analyze_args": list(scales.get("analyze_args", []))
+                           + list(sweep.get("analyze_args", [])),
                            "particles": bool(sweep.get("particles", False)),
-                           "N": int(info["derived"]["N"]), "steps": sc["steps"]})
+                           "N": int(info["derived"]["N"]), "steps": length["steps"]})
         out[variant_name(figure, label)] = points
     return out
