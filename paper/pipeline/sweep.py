@@ -97,11 +97,12 @@ def run_length(sweep, scale, sc):
     """Steps and output intervals at this scale: the scale's, or the sweep's own where it
     needs longer runs than the figures (the search: [scales.quick.run]); never the physics."""
     own = sweep.get("scales", {}).get(scale, {}).get("run", {})
-    unknown = sorted(set(own) - {"steps", "snapshot_every", "thermo_every"})
+    allowed = ("steps", "snapshot_every", "thermo_every", "checkpoint_every")
+    unknown = sorted(set(own) - set(allowed))
     if unknown:
         raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.run.{unknown[0]}: allowed "
-                         f"steps, snapshot_every, thermo_every")
-    return {k: own.get(k, sc[k]) for k in ("steps", "snapshot_every", "thermo_every")}
+                         f"{', '.join(allowed)}")
+    return {k: own.get(k, sc.get(k)) for k in allowed if k in own or k in sc}
 
 
 def states(sweep, scale, table):
@@ -161,6 +162,8 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
             f"run.steps={set_text(length['steps'])}",
             f"run.snapshot_every={set_text(length['snapshot_every'])}",
             f"run.thermo_every={set_text(length['thermo_every'])}"]
+    if "checkpoint_every" in length:  # a long run keeps what it computed (checkpoint.h5)
+        base.append(f"run.checkpoint_every={set_text(length['checkpoint_every'])}")
     if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
         base.append(f"run.dt={set_text(sc['dt'])}")
     variants = parse_hshift(hshift) or [(None, None)]
