@@ -21,7 +21,7 @@ PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_D
   --threads $(THREADS)
 rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
 
-.PHONY: $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures check log estimate demo pipeline-help
+.PHONY: $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures check log progress estimate demo pipeline-help
 
 $(VDWGRAN):
 	$(MAKE) build
@@ -41,6 +41,10 @@ check: $(VDWGRAN)
 
 log:
 	@$(PIPELINE) log $(if $(LAST),--last $(LAST))
+
+# The runs under way or cut off in DATA_DIR/runs: last checkpoint, pace, ETA.
+progress:
+	@$(PIPELINE) progress
 
 # Core-hours per figure at SCALE from N x steps x the median measured ns per particle-step.
 estimate: $(VDWGRAN)
@@ -62,6 +66,7 @@ pipeline-help:
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
+	@echo "  make progress            the runs under way or cut off: step, pace, ETA"
 	@echo "  make estimate [NS=60]    core-hours per figure at SCALE (paper: the full sweeps)"
 	@echo "Variables:"
 	@echo "  SCALE=smoke|quick|paper  sizes and lengths (paper/scales.toml); default quick"

@@ -1,5 +1,7 @@
-"""`make log`: DATA/events.jsonl, one readable line per event."""
+"""`make log`: DATA/events.jsonl, one readable line per event; `make progress`: the runs under
+way or cut off, with their pace and ETA."""
 import json
+import time
 from pathlib import Path
 
 
@@ -44,9 +46,9 @@ def estimate(a):
         rates = [e["ns_per_particle_step"] for e in map(json.loads, filter(str.strip, lines))
                  if e.get("kind") == "run" and e.get("scale") == "quick"]
         ns = statistics.median(rates) if rates else 60.0
-    unknown = [f for f in a.figures if f not in sweep.FIGURES]
+    unknown = [f for f in a.figures if f not in sweep.TARGETS]
     if unknown:
-        raise SystemExit(f"estimate: unknown figure {', '.join(unknown)}; one of {', '.join(sweep.FIGURES)}")
+        raise SystemExit(f"estimate: unknown figure {', '.join(unknown)}; one of {', '.join(sweep.TARGETS)}")
     seen, total = set(), 0.0
     print(f"SCALE={a.scale}, {ns:.1f} ns per particle-step on one core")
     for figure in a.figures or sweep.FIGURES:
@@ -60,3 +62,66 @@ def estimate(a):
               f"({len(new)} not shared with an earlier figure)")
     print(f"  {' + '.join(a.figures) if a.figures else 'all figures'}: {len(seen)} state points, "
           f"{total / 3600:.2f} core-hours")
+
+
+def scene_line(rd):
+    """N-independent keys that tell runs apart: phi, A, H_shift/H, seed, box."""
+    import tomllib
+    try:
+        with open(rd / "scene.toml", "rb") as f:
+            sc = tomllib.load(f)
+    except (OSError, ValueError):
+        return "(no scene.toml)"
+    return (f"phi {sc['particles']['filling_fraction']:g}, A {sc['drive']['amplitude_d']:g} d, "
+            f"H_shift/H {sc['vdw'].get('shift_scale', '-')}, seed {sc['run']['seed']}, "
+            f"box {' x '.join(f'{v:g}' for v in sc['box']['size_d'])} d, "
+            f"{sc['run']['steps'] * sc['run']['dt']:g} s")
+
+
+def progress(runs_dir):
+    """Every run in DATA/runs without done.json: its last checkpoint, the pace since the run
+    (or its last resume) started, the ETA at that pace, and whether a make is running it (it
+    holds DATA/runs/H.lock while it does)."""
+    import fcntl
+    runs_dir = Path(runs_dir)
+    rows = []
+    for events_path in sorted(runs_dir.glob("*/events.jsonl")):
+        rd = events_path.parent
+        if (rd / "done.json").exists():
+            continue
+        lines = []
+        for line in events_path.read_text().splitlines():
+            try:
+                lines.append(json.loads(line))
+            except ValueError:  # a line being written
+                pass
+        starts = [e for e in lines if e.get("event") in ("start", "resume")]
+        checkpoints = [e for e in lines if e.get("event") == "checkpoint"]
+        if not starts or not checkpoints:
+            continue
+        steps = next(e for e in lines if e.get("event") == "start")["steps"]
+        since = [c for c in checkpoints if c["time"] >= starts[-1]["time"]]
+        pace = None
+        if len(since) > 1 and since[-1]["step"] > since[0]["step"]:
+            t0, t1 = (time.mktime(time.strptime(c["time"], "%Y-%m-%dT%H:%M:%SZ"))
+                      for c in (since[0], since[-1]))
+            pace = (t1 - t0) / (since[-1]["step"] - since[0]["step"])
+        running = False
+        lock = runs_dir / f"{rd.name}.lock"
+        if lock.exists():
+            with open(lock) as f:
+                try:
+                    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    running = True
+        rows.append((rd.name, checkpoints[-1]["step"], steps, pace, running, scene_line(rd)))
+    if not rows:
+        print(f"{runs_dir}: no run under way or cut off")
+        return
+    print(f"{'run':18} {'last checkpoint':>23} {'%':>6} {'us/step':>8} {'ETA':>9}  state")
+    for name, step, steps, pace, running, scene in rows:
+        eta = f"{(steps - step) * pace / 60:7.1f} m" if pace else "      ?"
+        print(f"{name:18} {step:>10} / {steps:<10} {100 * step / steps:6.1f} "
+              f"{pace * 1e6 if pace else float('nan'):8.1f} {eta:>9}  "
+              f"{'running' if running else 'cut off: the next make of its figure continues it'}")
+        print(f"{'':18} {scene}")

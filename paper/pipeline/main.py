@@ -28,7 +28,7 @@ def parser():
     ap.add_argument("--threads", type=int, default=1, help="threads per simulation")
     sub = ap.add_subparsers(dest="command", required=True)
     g = sub.add_parser("generate", help="write the make rules for figures at a scale")
-    g.add_argument("figures", nargs="+", choices=sweep.FIGURES)
+    g.add_argument("figures", nargs="+", choices=sweep.TARGETS)
     g.add_argument("--scale", default="quick", choices=sweep.SCALES)
     g.add_argument("--hshift", default="", help='H_shift readings, e.g. "energy 3.125e5"')
     g.add_argument("--rerun", action="store_true", help="recompute every state point")
@@ -47,6 +47,7 @@ def parser():
                    help="ns per particle-step (default: the median of this data's run events)")
     # (no choices=: argparse rejects an empty list against choices with nargs="*")
     e.add_argument("figures", nargs="*", help="fig1 .. fig7; default: all")
+    sub.add_parser("progress", help="the runs under way or cut off: step, pace, ETA")
     lg = sub.add_parser("log", help="print the event log")
     lg.add_argument("--last", type=int, default=0, help="only the last N events")
     return ap
@@ -78,6 +79,8 @@ def main():
             return check.check(a)
         elif a.command == "estimate":
             eventlog.estimate(a)
+        elif a.command == "progress":
+            eventlog.progress(Path(a.data) / "runs")
         elif a.command == "log":
             eventlog.show(Path(a.data) / "events.jsonl", a.last)
     except sweep.SweepError as e:

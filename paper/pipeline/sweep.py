@@ -12,8 +12,10 @@ import subprocess
 import tomllib
 from pathlib import Path
 
-# The figures, and the crystallization search (paper/search/): a sweep drawn like a figure.
-FIGURES = [f"fig{n}" for n in range(1, 8)] + ["search"]
+FIGURES = [f"fig{n}" for n in range(1, 8)]
+# Sweeps drawn like a figure but not one of the paper's: the crystallization search (issue 16).
+SEARCHES = ["search"]
+TARGETS = FIGURES + SEARCHES
 SCALES = ["smoke", "quick", "paper"]
 # The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
 HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]

@@ -11,7 +11,8 @@ set(PIPELINE_CASES
     reproduction_tables
     event_log
     check_fails_on_altered_reference
-    resume_cut_off_run)
+    resume_cut_off_run
+    search_listed_points)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

@@ -7,6 +7,7 @@ paper/ are never touched. Fig. 3 at SCALE=smoke (three state points) is the figu
     test_pipeline.py CASE --repo SOURCE_DIR --vdwgran BUILD/vdwgran
 """
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -232,7 +233,8 @@ def check_fails_on_altered_reference(p):
 
 def resume_cut_off_run(p):
     """A make stopped by Ctrl-C mid-run: the next make continues the cut-off run from its
-    checkpoint (the others run afresh) and gets the bits of an uncut run."""
+    checkpoint (the others run afresh) and gets the bits of an uncut run, with the copy of the
+    executable that started it, although the build it names now is another (a rebuild)."""
     scales = p.paper / "scales.toml"
     text = scales.read_text()
     scales.write_text(text.replace("steps = 4000\n", "steps = 60000\n", 1))  # about 2 s a run
@@ -255,6 +257,14 @@ def resume_cut_off_run(p):
     events = [json.loads(line) for line in (cut / "events.jsonl").read_text().splitlines() if line.strip()]
     if (cut / "done.json").exists() or not any(e["event"] == "interrupted" for e in events):
         fail(f"{cut}: the run was not cut off (make exited {make.returncode})")
+    kept = cut / "vdwgran"
+    started_by = json.loads((cut / "simulator.json").read_text())["sha256"]
+    if not kept.exists() or hashlib.sha256(kept.read_bytes()).hexdigest() != started_by:
+        fail(f"{cut}: no intact copy of the executable that started the run")
+    rebuilt = p.tmp / "rebuilt-vdwgran"  # another executable (same code, one byte more)
+    rebuilt.write_bytes(Path(p.vdwgran).read_bytes() + b"\0")
+    rebuilt.chmod(0o755)
+    p.vars = [v if not v.startswith("VDWGRAN=") else f"VDWGRAN={rebuilt}" for v in p.vars]
     out = p.make(FIGURE)
     if f"resume   {FIGURE}" not in out or "it was cut off" not in out:
         fail("the second make did not say that it continues the cut-off run")
@@ -275,13 +285,34 @@ def resume_cut_off_run(p):
     expect_equal("state hash of the resumed run", done["state_hash"], end["state_hash"])
 
 
+def search_listed_points(p):
+    """The search's [[points]]: the listed combinations the scale's axes keep run, in order,
+    every frame analysed, and the search plot is drawn; a listed value outside the axes is
+    refused naming the point."""
+    p.make("search")
+    results = sorted((p.data / "results" / "search").glob("*.json"))
+    expect_equal("search results", len(results), 2)
+    states = sorted((r["state"]["run.seed"], r["summary"]["frames"]["count"],
+                     r["summary"]["frames"]["in_file"])
+                    for r in (json.loads(f.read_text()) for f in results))
+    expect_equal("seeds, analysed and stored frames", states, [(1, 9, 9), (2, 9, 9)])
+    if not (p.figs / "search.png").exists():
+        fail("search.png was not drawn")
+    sweep = p.paper / "search" / "sweep.toml"
+    sweep.write_text(sweep.read_text().replace('"run.seed" = 3\n', '"run.seed" = 4\n', 1))
+    out = p.make("search", expect=2)
+    if "points[3].run.seed = 4 is not in axes.run.seed" not in out:
+        fail("a listed value outside the axes was not refused by name")
+
+
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
                                  hshift_grid_and_scale_dt, reproduction_checks,
                                  reproduction_tables, event_log,
-                                 check_fails_on_altered_reference, resume_cut_off_run)}
+                                 check_fails_on_altered_reference, resume_cut_off_run,
+                                 search_listed_points)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
-                    "hshift_grid_and_scale_dt", "resume_cut_off_run"}
+                    "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points"}
 
 
 def main():
