@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "sim/error.hpp"
 #include "sim/params.hpp"
 #include "sim/scene.hpp"
 
@@ -13,10 +14,25 @@ namespace {
 struct InfoArgs {
   std::string scene;
   std::vector<std::string> overrides;
-  bool json = false;
+  bool json = false, schema = false;
 };
 
+// Every scene key with its type, unit, default and allowed range (docs/INTERFACE.md).
+void print_schema(bool json) {
+  if (!json) {
+    std::cout << scene_keys_markdown();
+    return;
+  }
+  nlohmann::json j = nlohmann::json::array();
+  for (const SceneKey& k : scene_keys())
+    j.push_back({{"key", k.name}, {"type", k.type}, {"unit", k.unit}, {"default", k.fallback},
+                 {"allowed", k.allowed}, {"meaning", k.meaning}});
+  std::cout << j.dump(1) << "\n";
+}
+
 void print_info(const InfoArgs& a) {
+  if (a.schema) return print_schema(a.json);
+  if (a.scene.empty()) throw InputError("info: give a SCENE.toml, or --schema for the table of scene keys");
   Scene s = load_scene(a.scene, a.overrides);
   Derived d = derive(s);
   const double steps_pair = d.contact_time_pair / s.dt, steps_wall = d.contact_time_wall / s.dt;
@@ -62,9 +78,11 @@ void print_info(const InfoArgs& a) {
 void add_info_command(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* cmd = app.add_subcommand("info", "print the resolved scene and what follows from it");
-  cmd->add_option("scene", args->scene, "scene file (TOML)")->required();
+  cmd->add_option("scene", args->scene, "scene file (TOML)");
   cmd->add_option("--set", args->overrides, "override one scene key, e.g. --set drive.amplitude_d=0.5");
   cmd->add_flag("--json", args->json, "print the canonical scene, its hash and the derived quantities as JSON");
+  cmd->add_flag("--schema", args->schema,
+                "print every scene key: type, unit, default, allowed range (Markdown, or JSON with --json)");
   cmd->callback([args] { print_info(*args); });
 }
 

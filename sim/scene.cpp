@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
@@ -21,18 +22,76 @@
 namespace vdwgran {
 namespace {
 
-// Every key the scene may hold, by section (CONTRACT.md, plus run.skin_d).
+constexpr double kInf = INFINITY;
+
+// Every key the scene may hold: its type, unit, the fixed bounds the parser checks (lo, hi,
+// closed or open; +-inf for none) and, in words, what else it checks. The parser takes the
+// bounds from here (bounds() below), `vdwgran info --schema` prints the table, and
+// docs/INTERFACE.md holds a copy that tests/interface compares with both.
+struct KeySpec {
+  const char *section, *key, *type, *unit;
+  double lo, hi;
+  bool lo_closed, hi_closed;
+  const char *more, *meaning;
+};
+const KeySpec kKeys[] = {
+    {"particles", "diameter", "number", "m", 0, 1, false, false, "", "particle diameter d"},
+    {"particles", "density", "number", "kg/m^3", 0, kInf, false, false, "", "material density; m = density pi d^3 / 6"},
+    {"particles", "filling_fraction", "number", "-", 0, 0.74, false, false,
+     "not with particles.count or init.mode = \"explicit\"; init.mode = \"gas\" takes N pi / 6 / (Lx Ly Lz) <= 0.34",
+     "phi: N = round(phi Lx Ly Lz / (pi / 6))"},
+    {"particles", "count", "integer", "-", 1, 1e8, true, true,
+     "instead of filling_fraction; with init.mode = \"explicit\" it must equal the rows of init.positions_d",
+     "N, the number of particles"},
+    {"box", "size_d", "[Lx, Ly, Lz] numbers", "d", 0, 1e6, false, true,
+     "each; Lz > 1; Lx and Ly > 2 (1 + vdw.cutoff_d + run.skin_d)",
+     "box edges; x and y periodic, walls at z = z_w(t) and Lz + z_w(t)"},
+    {"contact", "stiffness", "number", "N/m", 0, kInf, false, false, "", "k of Eqs. (2) and (5), pairs and walls"},
+    {"contact", "restitution", "number", "-", 0, 1, false, true, "",
+     "eps, pairs and walls; gives gamma_pp (m_eff = m/2) and gamma_pw (m_eff = m)"},
+    {"vdw", "model", "string", "-", -kInf, kInf, false, false, "\"shifted\" | \"hamaker\" | \"off\"",
+     "van der Waals law: Eq. (4), Eq. (3), none"},
+    {"vdw", "hamaker", "number", "J", 0, 1e-15, true, true, "", "Hamaker constant H"},
+    {"vdw", "cutoff_d", "number", "d", 0, 1, false, true, "", "no vdW force beyond the gap h_c = cutoff_d d"},
+    {"vdw", "saturation", "number", "m", 0, kInf, false, false, "< vdw.cutoff_d * particles.diameter",
+     "h0 of Eq. (3): the force is constant for 0 < h <= h0"},
+    {"vdw", "shift_c", "number", "-", 0, 1e6, false, true, "", "c of Eq. (4): the law is shifted by d / c"},
+    {"vdw", "shift_scale", "number or string", "-", 0, 1e12, false, true, "or \"energy\" | \"paper-printed\" (3.125e9)",
+     "H_shift / H of Eq. (4); \"energy\": equal well energies of Eqs. (3) and (4), by quadrature"},
+    {"drive", "amplitude_d", "number", "d", 0, kInf, true, false, "< box.size_d[2] / 2", "A of z_w(t) = A sin(2 pi nu t)"},
+    {"drive", "frequency", "number", "Hz", 0, 1e6, false, true, "run.dt <= 1 / (20 frequency)", "nu"},
+    {"drive", "gravity", "number", "m/s^2", 0, 1e3, true, true, "", "g, along -z"},
+    {"drive", "schedule", "[[time_s, amplitude_d], ...]", "s, d", -kInf, kInf, false, false,
+     "times >= 0 and increasing, amplitudes >= 0 and < box.size_d[2] / 2",
+     "amplitude steps; each takes effect at the first period boundary at or after its time"},
+    {"init", "mode", "string", "-", -kInf, kInf, false, false, "\"gas\" | \"explicit\"",
+     "seeded random gas, or the positions (and velocities) given below"},
+    {"init", "speed", "number", "m/s", 0, 1e3, true, true, "", "r.m.s. speed of the gas; 0 means 2 pi nu A"},
+    {"init", "positions_d", "[[x, y, z], ...]", "d", -kInf, kInf, false, false,
+     "init.mode = \"explicit\" only; 0 <= x < Lx, 0 <= y < Ly, 0 < z < Lz",
+     "one row per particle, from the box corner"},
+    {"init", "velocities", "[[vx, vy, vz], ...]", "m/s", -kInf, kInf, false, false,
+     "init.mode = \"explicit\" only; one row per particle or none (at rest); |v| run.dt <= 0.1 d",
+     "initial velocities"},
+    {"run", "dt", "number", "s", 0, kInf, false, false,
+     "<= t_c / 10 (t_c: pair contact time, `vdwgran info`) and <= 1 / (20 drive.frequency)",
+     "velocity-Verlet time step"},
+    {"run", "steps", "integer", "-", 0, 1e13, true, true, "", "steps to run"},
+    {"run", "seed", "integer", "-", 0, 9.2e18, true, true, "", "seeds the initial gas (positions and velocities)"},
+    {"run", "thermo_every", "integer", "steps", 1, 1e13, true, true, "", "rows of /observables every this many steps"},
+    {"run", "snapshot_every", "integer", "steps", 1, 1e13, true, true, "", "trajectory frames every this many steps"},
+    {"run", "checkpoint_every", "integer", "steps", 1, 1e13, true, true, "", "checkpoint.h5 every this many steps"},
+    {"run", "skin_d", "number", "d", 0, 2, false, true, "",
+     "neighbour-list skin; sets the summation order, so it is part of the scene (and its hash)"},
+};
+
+// Every key the scene may hold, by section (from kKeys).
 const std::map<std::string, std::vector<std::string>>& schema() {
-  static const std::map<std::string, std::vector<std::string>> s = {
-      {"particles", {"diameter", "density", "filling_fraction", "count"}},
-      {"box", {"size_d"}},
-      {"contact", {"stiffness", "restitution"}},
-      {"vdw", {"model", "hamaker", "cutoff_d", "saturation", "shift_c", "shift_scale"}},
-      {"drive", {"amplitude_d", "frequency", "gravity", "schedule"}},
-      {"init", {"mode", "speed", "positions_d", "velocities"}},
-      {"run",
-       {"dt", "steps", "seed", "thermo_every", "snapshot_every", "checkpoint_every", "skin_d"}},
-  };
+  static const std::map<std::string, std::vector<std::string>> s = [] {
+    std::map<std::string, std::vector<std::string>> m;
+    for (const KeySpec& k : kKeys) m[k.section].push_back(k.key);
+    return m;
+  }();
   return s;
 }
 
@@ -194,8 +253,14 @@ struct Range {
     return ok_lo && ok_hi;
   }
 };
-constexpr double kInf = INFINITY;
 constexpr double kMaxGasFillingFraction = 0.34;
+
+// The fixed bounds of a key of kKeys.
+Range bounds(const std::string& name) {
+  for (const KeySpec& k : kKeys)
+    if (name == std::string(k.section) + "." + k.key) return {k.lo, k.hi, k.lo_closed, k.hi_closed};
+  throw std::logic_error("scene key " + name + " is not in kKeys");
+}
 
 void apply_override(toml::table& root, const std::string& source, const std::string& assignment) {
   auto eq = assignment.find('=');
@@ -343,18 +408,18 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   };
 
   s.diameter = r.number("particles", "diameter", s.diameter);
-  check("particles.diameter", s.diameter, {0, 1, false, false}, " m");
+  check("particles.diameter", s.diameter, bounds("particles.diameter"), " m");
   s.density = r.number("particles", "density", s.density);
-  check("particles.density", s.density, {0, kInf, false, false}, " kg/m^3");
+  check("particles.density", s.density, bounds("particles.density"), " kg/m^3");
   bool has_phi = r.find("particles", "filling_fraction") != nullptr;
   bool has_count = r.find("particles", "count") != nullptr;
   if (has_phi && has_count)
     r.fail("particles.count", "and particles.filling_fraction are both given: give exactly one of the two");
   s.filling_fraction = r.number("particles", "filling_fraction", s.filling_fraction);
-  check("particles.filling_fraction", s.filling_fraction, {0, 0.74, false, false});
+  check("particles.filling_fraction", s.filling_fraction, bounds("particles.filling_fraction"));
   s.count_given = has_count;
   s.count = r.integer("particles", "count", 0);
-  if (has_count) check("particles.count", double(s.count), {1, 1e8, true, true});
+  if (has_count) check("particles.count", double(s.count), bounds("particles.count"));
 
   if (const toml::node* n = r.find("box", "size_d")) {
     const toml::array* a = n->as_array();
@@ -367,27 +432,27 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
     }
   }
   const char* axis[3] = {"box.size_d[0] (Lx)", "box.size_d[1] (Ly)", "box.size_d[2] (Lz)"};
-  for (int k = 0; k < 3; ++k) check(axis[k], s.size_d[k], {0, 1e6, false, true}, " diameters");
+  for (int k = 0; k < 3; ++k) check(axis[k], s.size_d[k], bounds("box.size_d"), " diameters");
   if (s.size_d[2] <= 1.0)
     r.fail("box.size_d[2] (Lz)", "= " + format_double(s.size_d[2]) +
                                      " is thinner than a particle: must be > 1 diameter");
 
   s.stiffness = r.number("contact", "stiffness", s.stiffness);
-  check("contact.stiffness", s.stiffness, {0, kInf, false, false}, " N/m");
+  check("contact.stiffness", s.stiffness, bounds("contact.stiffness"), " N/m");
   s.restitution = r.number("contact", "restitution", s.restitution);
-  check("contact.restitution", s.restitution, {0, 1, false, true});
+  check("contact.restitution", s.restitution, bounds("contact.restitution"));
 
   std::string model = r.text("vdw", "model", "shifted", {"shifted", "hamaker", "off"});
   s.vdw_model = model == "shifted" ? VdwModel::shifted : model == "hamaker" ? VdwModel::hamaker : VdwModel::off;
   s.hamaker = r.number("vdw", "hamaker", s.hamaker);
-  check("vdw.hamaker", s.hamaker, {0, 1e-15, true, true}, " J");
+  check("vdw.hamaker", s.hamaker, bounds("vdw.hamaker"), " J");
   s.cutoff_d = r.number("vdw", "cutoff_d", s.cutoff_d);
-  check("vdw.cutoff_d", s.cutoff_d, {0, 1, false, true}, " diameters");
+  check("vdw.cutoff_d", s.cutoff_d, bounds("vdw.cutoff_d"), " diameters");
   s.saturation = r.number("vdw", "saturation", s.saturation);
   check("vdw.saturation", s.saturation, {0, s.cutoff_d * s.diameter, false, false},
         " m (h0 must lie below the cutoff vdw.cutoff_d * diameter)");
   s.shift_c = r.number("vdw", "shift_c", s.shift_c);
-  check("vdw.shift_c", s.shift_c, {0, 1e6, false, true});
+  check("vdw.shift_c", s.shift_c, bounds("vdw.shift_c"));
   if (const toml::node* n = r.find("vdw", "shift_scale")) {
     if (n->is_string()) {
       std::string v = r.text("vdw", "shift_scale", "", {"energy", "paper-printed"});
@@ -395,16 +460,16 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
       s.shift_scale = v == "energy" ? 0.0 : 3.125e9;
     } else {
       s.shift_scale = r.number("vdw", "shift_scale", s.shift_scale);
-      check("vdw.shift_scale", s.shift_scale, {0, 1e12, false, true}, " (H_shift / H), or \"energy\" | \"paper-printed\"");
+      check("vdw.shift_scale", s.shift_scale, bounds("vdw.shift_scale"), " (H_shift / H), or \"energy\" | \"paper-printed\"");
     }
   }
 
   s.amplitude_d = r.number("drive", "amplitude_d", s.amplitude_d);
   check("drive.amplitude_d", s.amplitude_d, {0, 0.5 * s.size_d[2], true, false}, " diameters (below half the wall gap)");
   s.frequency = r.number("drive", "frequency", s.frequency);
-  check("drive.frequency", s.frequency, {0, 1e6, false, true}, " Hz");
+  check("drive.frequency", s.frequency, bounds("drive.frequency"), " Hz");
   s.gravity = r.number("drive", "gravity", s.gravity);
-  check("drive.gravity", s.gravity, {0, 1e3, true, true}, " m/s^2 (along -z)");
+  check("drive.gravity", s.gravity, bounds("drive.gravity"), " m/s^2 (along -z)");
   double last_t = -1;
   auto sched = r.rows("drive", "schedule", 2);
   for (std::size_t k = 0; k < sched.size(); ++k) {
@@ -419,7 +484,7 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   std::string mode = r.text("init", "mode", "gas", {"gas", "explicit"});
   s.init_mode = mode == "gas" ? InitMode::gas : InitMode::explicit_state;
   s.init_speed = r.number("init", "speed", s.init_speed);
-  check("init.speed", s.init_speed, {0, 1e3, true, true}, " m/s");
+  check("init.speed", s.init_speed, bounds("init.speed"), " m/s");
   for (auto& row : r.rows("init", "positions_d", 3)) s.positions_d.push_back({row[0], row[1], row[2]});
   for (auto& row : r.rows("init", "velocities", 3)) s.velocities.push_back({row[0], row[1], row[2]});
   if (s.init_mode == InitMode::explicit_state) {
@@ -448,20 +513,20 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
 
   s.dt = r.number("run", "dt", s.dt);
   s.steps = r.integer("run", "steps", s.steps);
-  check("run.steps", double(s.steps), {0, 1e13, true, true});
+  check("run.steps", double(s.steps), bounds("run.steps"));
   long seed = r.integer("run", "seed", long(s.seed));
-  check("run.seed", double(seed), {0, 9.2e18, true, true});
+  check("run.seed", double(seed), bounds("run.seed"));
   s.seed = std::uint64_t(seed);
   s.thermo_every = r.integer("run", "thermo_every", s.thermo_every);
-  check("run.thermo_every", double(s.thermo_every), {1, 1e13, true, true}, " steps");
+  check("run.thermo_every", double(s.thermo_every), bounds("run.thermo_every"), " steps");
   s.snapshot_every = r.integer("run", "snapshot_every", s.snapshot_every);
-  check("run.snapshot_every", double(s.snapshot_every), {1, 1e13, true, true}, " steps");
+  check("run.snapshot_every", double(s.snapshot_every), bounds("run.snapshot_every"), " steps");
   s.checkpoint_every = r.integer("run", "checkpoint_every", s.checkpoint_every);
-  check("run.checkpoint_every", double(s.checkpoint_every), {1, 1e13, true, true}, " steps");
+  check("run.checkpoint_every", double(s.checkpoint_every), bounds("run.checkpoint_every"), " steps");
   s.skin_d = r.number("run", "skin_d", s.skin_d);
-  check("run.skin_d", s.skin_d, {0, 2, false, true}, " diameters");
+  check("run.skin_d", s.skin_d, bounds("run.skin_d"), " diameters");
 
-  // The time step (PHYSICS.md "Numerical notes"). Velocity Verlet on one pair's contact spring
+  // The time step (docs/MODEL.md "Time integration"). Velocity Verlet on one pair's contact spring
   // is stable for dt < 2 / omega_0, omega_0 = sqrt(k / m_eff), m_eff = m/2; in a dense packing
   // the fastest normal mode is faster (an FCC block of springs blows up at 0.7 x 2/omega_0 and
   // loses 40 % of its energy at 0.5 x, tests/sim/test_hard_cases.cpp), and a contact must be resolved. The limit enforced is
@@ -584,5 +649,47 @@ std::string Scene::canonical_json() const {
 }
 
 std::string Scene::hash() const { return fnv1a_hex(canonical_json()); }
+
+const std::vector<SceneKey>& scene_keys() {
+  static const std::vector<SceneKey> keys = [] {
+    // The defaults as scene.toml writes them: the resolved form of an empty scene.
+    std::map<std::string, std::string> fallback;
+    std::istringstream toml_text(parse_scene_text("", "<defaults>").to_toml());
+    std::string line, section;
+    while (std::getline(toml_text, line)) {
+      if (line.size() > 2 && line.front() == '[' && line.back() == ']') section = line.substr(1, line.size() - 2);
+      const auto eq = line.find(" = ");
+      if (eq != std::string::npos && line[0] != '#') fallback[section + "." + line.substr(0, eq)] = line.substr(eq + 3);
+    }
+    std::vector<SceneKey> out;
+    for (const KeySpec& k : kKeys) {
+      SceneKey key;
+      key.name = std::string(k.section) + "." + k.key;
+      key.type = k.type;
+      key.unit = k.unit;
+      key.fallback = fallback.count(key.name) ? fallback[key.name] : "-";
+      key.allowed = Range{k.lo, k.hi, k.lo_closed, k.hi_closed}.describe();
+      if (*k.more) key.allowed += (key.allowed.empty() ? "" : "; ") + std::string(k.more);
+      key.meaning = k.meaning;
+      key.lo = k.lo, key.hi = k.hi, key.lo_closed = k.lo_closed, key.hi_closed = k.hi_closed;
+      out.push_back(key);
+    }
+    return out;
+  }();
+  return keys;
+}
+
+std::string scene_keys_markdown() {
+  auto cell = [](const std::string& text) {
+    std::string out;
+    for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+    return out;
+  };
+  std::string md = "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n";
+  for (const SceneKey& k : scene_keys())
+    md += "| `" + k.name + "` | " + cell(k.type) + " | " + cell(k.unit) + " | " + cell(k.fallback) + " | " +
+          cell(k.allowed) + " | " + cell(k.meaning) + " |\n";
+  return md;
+}
 
 }  // namespace vdwgran

@@ -1,4 +1,4 @@
-// What the user asked for: the scene file (CONTRACT.md "Scene file"), validated once.
+// What the user asked for: the scene file (docs/INTERFACE.md "Scene file"), validated once.
 // Lengths with the suffix _d are in units of the particle diameter; everything else is SI.
 #pragma once
 #include <array>
@@ -80,6 +80,23 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
 
 // A double as a TOML float: shortest round-trip digits, always with a '.' or an exponent.
 std::string toml_number(double v);
+
+// One key of the scene file, as the parser accepts it (`vdwgran info --schema` prints the
+// table, docs/INTERFACE.md holds a copy that tests/interface checks).
+struct SceneKey {
+  std::string name;     // section.key
+  std::string type;     // number, integer, string, or the shape of an array
+  std::string unit;     // "-" for pure numbers; _d keys are in particle diameters
+  std::string fallback;  // the default, as scene.toml writes it ("-": see `allowed`)
+  std::string allowed;  // the range the parser checks, including conditions on other keys
+  std::string meaning;
+  // The fixed bounds of a numeric key (of each element of box.size_d); +-inf when none.
+  double lo, hi;
+  bool lo_closed, hi_closed;
+};
+const std::vector<SceneKey>& scene_keys();
+// The table as Markdown (one row per key), what `vdwgran info --schema` prints.
+std::string scene_keys_markdown();
 
 // Edit distance between two names (did-you-mean suggestions).
 std::size_t edit_distance(const std::string& a, const std::string& b);

@@ -1,0 +1,12 @@
+# The documented interface against the code (issue 17): the scene-key table of
+# docs/INTERFACE.md against the parser, the H5MD layout of traj.h5 against the spec, and
+# `vdwgran export` read back by ASE and MDAnalysis.
+add_executable(test_scene_schema test_scene_schema.cpp)
+target_link_libraries(test_scene_schema PRIVATE vdwgran_sim GTest::gtest_main)
+add_test(NAME interface.scene_schema COMMAND test_scene_schema)
+
+set(INTERFACE_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with h5py and numpy")
+add_test(NAME interface.docs
+         COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py $<TARGET_FILE:vdwgran>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(interface.scene_schema interface.docs PROPERTIES LABELS "unit" TIMEOUT 120)
