@@ -39,6 +39,16 @@ hid_t create_file(const std::string& path) {
   H5Pclose(fapl);
   return f;
 }
+// A trajectory: HDF5 file format version 2 (superblock 2, the 1.8 object formats), which H5MD
+// recommends (it tracks the creation and modification times of each object); any HDF5 1.8
+// or later reads it.
+hid_t create_trajectory_file(const std::string& path) {
+  hid_t fapl = file_access();
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
+  hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  H5Pclose(fapl);
+  return f;
+}
 hid_t open_file(const std::string& path, unsigned mode) {
   hid_t fapl = file_access();
   hid_t f = H5Fopen(path.c_str(), mode, fapl);
@@ -232,6 +242,20 @@ const Observable kObservables[] = {
     {"max_overlap_d", nullptr, false},
 };
 
+// The bottom and top wall at every frame, [frames][2] (/observables/wall_z is the bottom wall at
+// the thermo rows).
+const char* const kWallPosition = "wall_position";
+
+// A time-independent element: one value per particle, [N].
+void write_per_particle(hid_t group, const char* name, const std::vector<double>& values, const char* unit) {
+  hsize_t n = values.size();
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  hid_t ds = checked(H5Dcreate2(group, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), name);
+  if (n > 0) check(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), name);
+  write_string_attribute(ds, "unit", unit);
+  H5Dclose(ds), H5Sclose(space);
+}
+
 // Silences HDF5's error printing (errors are turned into exceptions with a message here).
 void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
@@ -243,6 +267,8 @@ struct TrajectoryWriter::Impl {
   hid_t file = -1;
   Series position, velocity;
   std::map<std::string, Series> observables;
+  Series walls;            // the walls at each frame (absent in files written before it)
+  bool has_walls = false;
   std::vector<double> buffer;
 
   // Opens every series of `file` (after create or reopen); false when one is missing.
@@ -259,11 +285,12 @@ struct TrajectoryWriter::Impl {
       ok = ok && Series::open(obs, o.name, {}, o.integer ? H5T_NATIVE_UINT64 : H5T_NATIVE_DOUBLE, s);
       observables[o.name] = s;
     }
+    has_walls = Series::open(obs, kWallPosition, {2}, H5T_NATIVE_DOUBLE, walls);
     H5Gclose(obs);
     return ok;
   }
   void close_all() {
-    position.close(), velocity.close();
+    position.close(), velocity.close(), walls.close();
     for (auto& [k, s] : observables) s.close();
     if (file >= 0 && H5Fclose(file) < 0) {
       file = -1;
@@ -288,7 +315,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
   m.n = h.n_particles;
   quiet_hdf5();
   std::remove(m.part.c_str());
-  m.file = create_file(m.part);
+  m.file = create_trajectory_file(m.part);
   if (m.file < 0) throw InputError("cannot create " + m.part + " (check the run directory is writable)");
 
   hid_t h5md = H5Gcreate2(m.file, "h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -299,13 +326,25 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
     hid_t attr = H5Acreate2(h5md, "version", H5T_NATIVE_INT, space, H5P_DEFAULT, H5P_DEFAULT);
     H5Awrite(attr, H5T_NATIVE_INT, version);
     H5Aclose(attr), H5Sclose(space);
+    // H5MD: the author is the person who ran the program, the creator the program.
     hid_t author = H5Gcreate2(h5md, "author", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    write_string_attribute(author, "name", "vdwgran");
+    write_string_attribute(author, "name", h.author_name);
+    if (!h.author_email.empty()) write_string_attribute(author, "email", h.author_email);
     H5Gclose(author);
     hid_t creator = H5Gcreate2(h5md, "creator", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     write_string_attribute(creator, "name", "vdwgran");
     write_string_attribute(creator, "version", build_version());
     H5Gclose(creator);
+    // The units module 1.0: every dimensionful dataset carries a unit string in SI symbols.
+    hid_t modules = H5Gcreate2(h5md, "modules", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t units = H5Gcreate2(modules, "units", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int units_version[2] = {1, 0};
+    hid_t units_space = H5Screate_simple(1, &two, nullptr);
+    hid_t units_attr = H5Acreate2(units, "version", H5T_NATIVE_INT, units_space, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(units_attr, H5T_NATIVE_INT, units_version);
+    H5Aclose(units_attr), H5Sclose(units_space);
+    write_string_attribute(units, "system", "SI");
+    H5Gclose(units), H5Gclose(modules);
   }
   H5Gclose(h5md);
 
@@ -325,11 +364,16 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
   H5Gclose(box);
   m.position = Series::create(all, "position", {hsize_t(m.n), 3}, H5T_NATIVE_DOUBLE, "m");
   m.velocity = Series::create(all, "velocity", {hsize_t(m.n), 3}, H5T_NATIVE_DOUBLE, "m s-1");
+  // Time-independent per-particle elements (every particle alike).
+  write_per_particle(all, "diameter", std::vector<double>(m.n, h.diameter), "m");
+  write_per_particle(all, "mass", std::vector<double>(m.n, h.mass), "kg");
   H5Gclose(all), H5Gclose(particles);
 
   hid_t obs = H5Gcreate2(m.file, "observables", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   for (const auto& o : kObservables)
     m.observables[o.name] = Series::create(obs, o.name, {}, o.integer ? H5T_NATIVE_UINT64 : H5T_NATIVE_DOUBLE, o.unit);
+  m.walls = Series::create(obs, kWallPosition, {2}, H5T_NATIVE_DOUBLE, "m");
+  m.has_walls = true;
   H5Gclose(obs);
 
   hid_t params = H5Gcreate2(m.file, "parameters", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -377,6 +421,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& pa
   }
   if (!m.open_series()) throw InputError("--resume: " + path + " lacks a series vdwgran writes: not its trajectory");
   m.position.truncate_after(step), m.velocity.truncate_after(step);
+  if (m.has_walls) m.walls.truncate_after(step);
   for (auto& [k, s] : m.observables) s.truncate_after(step);
   m.mark(step, false);
   H5Fflush(m.file, H5F_SCOPE_GLOBAL);
@@ -392,7 +437,7 @@ TrajectoryWriter::~TrajectoryWriter() {
   }
 }
 
-void TrajectoryWriter::append_frame(const State& s, double time) {
+void TrajectoryWriter::append_frame(const State& s, double time, double wall_bottom, double wall_top) {
   Impl& m = *impl_;
   m.buffer.resize(3 * m.n);
   // Rows in particle-id order, whatever the storage order.
@@ -406,6 +451,8 @@ void TrajectoryWriter::append_frame(const State& s, double time) {
     row[0] = s.vx[i], row[1] = s.vy[i], row[2] = s.vz[i];
   }
   m.velocity.append(s.step, time, m.buffer.data());
+  const double walls[2] = {wall_bottom, wall_top};
+  if (m.has_walls) m.walls.append(s.step, time, walls);
 }
 
 void TrajectoryWriter::append_observables(const Thermo& t) {
@@ -461,6 +508,7 @@ std::map<std::string, SeriesFingerprint> trajectory_fingerprint(const std::strin
   if (f < 0) throw InputError("trajectory " + path + " cannot be opened as HDF5");
   std::vector<std::string> names = {"particles/all/position", "particles/all/velocity"};
   for (const auto& o : kObservables) names.push_back(std::string("observables/") + o.name);
+  names.push_back(std::string("observables/") + kWallPosition);
   std::map<std::string, SeriesFingerprint> out;
   for (const auto& name : names) {
     if (H5Lexists(f, name.substr(0, name.find('/')).c_str(), H5P_DEFAULT) <= 0) continue;

@@ -22,9 +22,11 @@ namespace vdwgran {
 struct TrajectoryHeader {
   std::size_t n_particles;
   double box[3];  // m
+  double diameter, mass;  // m, kg: /particles/all/diameter and mass
   std::string scene_toml, scene_hash;
   std::vector<std::pair<std::string, double>> derived;
   std::vector<std::pair<std::string, std::string>> provenance;
+  std::string author_name = "unknown", author_email;  // /h5md/author: who ran the program
 };
 
 class TrajectoryWriter {
@@ -39,7 +41,8 @@ class TrajectoryWriter {
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
 
-  void append_frame(const State& s, double time);
+  // One frame: positions, velocities and the walls' z (bottom, top) at `time`.
+  void append_frame(const State& s, double time, double wall_bottom, double wall_top);
   void append_observables(const Thermo& t);
   // Makes PATH a complete, readable copy of everything appended up to `step`.
   void commit(long step);

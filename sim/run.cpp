@@ -4,9 +4,13 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+
+#include <pwd.h>
+#include <unistd.h>
 
 #include "sim/checkpoint.hpp"
 #include "sim/error.hpp"
@@ -74,6 +78,14 @@ nlohmann::json thermo_json(const Thermo& t) {
           {"collisions", t.collisions}};
 }
 
+// H5MD's author: who ran the program (VDWGRAN_AUTHOR, else the login name).
+std::string author_name() {
+  for (const char* var : {"VDWGRAN_AUTHOR", "USER", "LOGNAME"})
+    if (const char* v = std::getenv(var); v && *v) return v;
+  if (const passwd* pw = getpwuid(getuid()); pw && pw->pw_name) return pw->pw_name;
+  return "unknown";
+}
+
 const char* signal_name(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
 
 // Accurate, not only stable (the parser refuses what is unstable): said on stderr and in
@@ -116,6 +128,11 @@ class RunDirectory {
   void start_fresh();
   bool start_resumed();  // false: the checkpoint is already at the last step
   void save_checkpoint(const char* reason);
+  // The current state as a trajectory frame, with the walls where the drive has them.
+  void append_frame() {
+    const WallState w = Drive(scene_).at(sim_->time());
+    traj_writer_->append_frame(sim_->state(), sim_->time(), w.z_bottom, w.z_top);
+  }
   int stop_signal(long step) const {
     return options_.stop_requested ? options_.stop_requested(step) : int(g_stop_signal);
   }
@@ -158,14 +175,20 @@ void RunDirectory::start_fresh() {
   append_line(events_, provenance_event("start").dump());
 
   const Derived& dv = sim_->derived();
-  TrajectoryHeader header{std::size_t(dv.n_particles), {dv.box[0], dv.box[1], dv.box[2]}, scene_.to_toml(),
-                          scene_.hash(), dv.table(), provenance_table()};
+  TrajectoryHeader header;
+  header.n_particles = std::size_t(dv.n_particles);
+  for (int k = 0; k < 3; ++k) header.box[k] = dv.box[k];
+  header.diameter = dv.diameter, header.mass = dv.mass;
+  header.scene_toml = scene_.to_toml(), header.scene_hash = scene_.hash();
+  header.derived = dv.table(), header.provenance = provenance_table();
+  header.author_name = author_name();
+  if (const char* email = std::getenv("VDWGRAN_AUTHOR_EMAIL")) header.author_email = email;
   header.derived.push_back({"amplitude_d", scene_.amplitude_d});
   header.derived.push_back({"frequency", scene_.frequency});
   header.derived.push_back({"dt", scene_.dt});
   traj_writer_ = std::make_unique<TrajectoryWriter>(traj_, header);
   traj_writer_->append_observables(sim_->thermo());
-  traj_writer_->append_frame(sim_->state(), sim_->time());
+  append_frame();
   save_checkpoint("start");
 }
 
@@ -244,7 +267,7 @@ RunSummary RunDirectory::run() {
       // Nothing is written that has not passed the guards.
       if (thermo || frame || periodic || sig) check_physical_state(*sim_, limits_);
       if (thermo) traj_writer_->append_observables(sim_->thermo());
-      if (frame) traj_writer_->append_frame(sim_->state(), sim_->time());
+      if (frame) append_frame();
       if (periodic || sig) save_checkpoint(sig ? signal_name(sig) : "periodic");
       else if (frame && !last) traj_writer_->commit(next);
       if (sig) interrupted(sig);

@@ -10,3 +10,8 @@ add_test(NAME interface.docs
          COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py $<TARGET_FILE:vdwgran>
                  ${CMAKE_SOURCE_DIR})
 set_tests_properties(interface.scene_schema interface.docs PROPERTIES LABELS "unit" TIMEOUT 120)
+
+add_test(NAME interface.h5md
+         COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5md.py $<TARGET_FILE:vdwgran>
+                 ${CMAKE_CURRENT_BINARY_DIR}/scratch/h5md)
+set_tests_properties(interface.h5md PROPERTIES LABELS "unit" TIMEOUT 300)
