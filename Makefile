@@ -11,7 +11,7 @@ VDWGRAN := $(BUILD)/vdwgran
 
 DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgsl-dev libtomlplusplus-dev \
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
-  python3-numpy python3-scipy hdf5-tools clang-14 libclang-rt-14-dev
+  python3-numpy python3-scipy hdf5-tools clang-14 libclang-rt-14-dev python3-ase python3-mdanalysis
 
 .PHONY: all deps build test demo help clean bench speed-vs-error
 all: build

@@ -14,6 +14,9 @@
 #ifdef VDWGRAN_HAVE_ANALYZE
 #include "app/analyze_command.hpp"
 #endif
+#ifdef VDWGRAN_HAVE_EXPORT
+#include "app/export_command.hpp"
+#endif
 
 namespace {
 
@@ -89,6 +92,9 @@ int main(int argc, char** argv) {
   vdwgran::add_info_command(app);
 #ifdef VDWGRAN_HAVE_ANALYZE
   vdwgran::add_analyze_command(app);
+#endif
+#ifdef VDWGRAN_HAVE_EXPORT
+  vdwgran::add_export_command(app);
 #endif
   try {
     app.parse(argc, argv);

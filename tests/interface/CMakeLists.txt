@@ -15,3 +15,13 @@ add_test(NAME interface.h5md
          COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_h5md.py $<TARGET_FILE:vdwgran>
                  ${CMAKE_CURRENT_BINARY_DIR}/scratch/h5md)
 set_tests_properties(interface.h5md PROPERTIES LABELS "unit" TIMEOUT 300)
+
+# `vdwgran export` read back by ASE (extended XYZ) and MDAnalysis (LAMMPS dump); each skips,
+# saying why, where its Python package is missing (Debian python3-ase, python3-mdanalysis:
+# make deps installs both).
+foreach(reader ase mdanalysis)
+  add_test(NAME interface.export_${reader}
+           COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_export.py $<TARGET_FILE:vdwgran>
+                   ${CMAKE_CURRENT_BINARY_DIR}/scratch/export_${reader} ${reader})
+  set_tests_properties(interface.export_${reader} PROPERTIES LABELS "unit" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
