@@ -43,7 +43,7 @@ Checkpoint capture(const Simulation& sim, const Scene& scene) {
   c.reference_x = sim.neighbours().reference_x();
   c.reference_y = sim.neighbours().reference_y();
   c.reference_z = sim.neighbours().reference_z();
-  c.touching = sim.neighbours().touching();
+  c.touching = sim.neighbours().contact_states();
   c.list_builds = sim.neighbours().builds();
   c.initial_energy = sim.initial_energy();
   c.content_hash = checkpoint_content_hash(c);
@@ -129,7 +129,7 @@ Simulation restore(const Checkpoint& c, const Scene& scene, const std::string& f
   if (sim.neighbours().entries() != c.touching.size())
     throw InputError("checkpoint " + file + " is inconsistent: the neighbour list rebuilt from its reference "
                      "positions has " + std::to_string(sim.neighbours().entries()) + " entries, the file " +
-                     std::to_string(c.touching.size()) + " contact flags");
+                     std::to_string(c.touching.size()) + " contact states");
   return sim;
 }
 

@@ -5,10 +5,11 @@
 //   - the State: step, id (storage is permuted along space at neighbour rebuilds, so the
 //     arrays are kept in storage order with their ids), x, y, z, vx, vy, vz, and the forces
 //     fx, fy, fz of the last evaluation (the next first half kick uses them), the per-particle
-//     wall-contact flags and the Books (wall work, dissipation, the powers of the last
+//     wall-contact states and the Books (wall work, dissipation, the powers of the last
 //     evaluation for the trapezoid rule, collision counts);
 //   - the neighbour list: its reference positions (the list, and thus the summation order, is
-//     a function of them), the per-entry contact flags (new-contact counts) and the build count;
+//     a function of them), the per-entry contact states (collision counts: separated, touching,
+//     near; see ContactState) and the build count;
 //   - E(0), for the energy-balance residual.
 // There is no random-number state: the RNG is only drawn at initialisation (gas placement and
 // velocities, seeded from run.seed); after step 0 the dynamics are deterministic.
@@ -34,7 +35,7 @@ struct Checkpoint {
   std::string writer;  // vdwgran version and commit
   State state;
   std::vector<double> reference_x, reference_y, reference_z;
-  std::vector<std::uint8_t> touching;
+  std::vector<std::uint8_t> touching;  // the neighbour list's contact states, per entry
   long list_builds = 0;
   double initial_energy = 0;
   std::string content_hash;  // FNV-1a of every field above but the texts: detects a damaged file

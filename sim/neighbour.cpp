@@ -225,7 +225,7 @@ void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* orde
   build_rows(s, order != nullptr && sorted_);
   sorted_ = false;
 
-  // Carry the contact flag of every pair that was already listed.
+  // Carry the contact state of every pair that was already listed.
   std::vector<std::uint8_t> touching(list_.size(), 0);
   if (!touching_.empty()) {
     parallel_for(n, n >= kParallelMin, [&](std::size_t i) {
@@ -301,10 +301,10 @@ void NeighbourList::build_reverse() {
   for (std::size_t b = 0; b < nblocks; ++b) std::copy(needs[b].begin(), needs[b].end(), needed_.begin() + needed_offset_[b]);
 }
 
-void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& flags,
+void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& contact_states,
                             long builds) {
   build_rows(reference, false);
-  touching_ = flags;
+  touching_ = contact_states;
   touching_.resize(list_.size(), 0);
   build_reverse();
   ref_x_ = reference.x, ref_y_ = reference.y, ref_z_ = reference.z;

@@ -38,7 +38,7 @@ class NeighbourList {
   // that follows.
   std::vector<std::uint32_t> spatial_order(const State& s);
   // Rebuilds from the current positions and makes them the reference for `needs_rebuild`.
-  // Per-entry contact flags survive a rebuild for the pairs that stay in the list; when the
+  // Per-entry contact states survive a rebuild for the pairs that stay in the list; when the
   // state was re-ordered since the last build, `order` maps the slots: it must be what
   // spatial_order just returned, with `s` re-ordered by it (the build then takes the cells
   // from that sort instead of sorting again).
@@ -82,9 +82,12 @@ class NeighbourList {
   const std::uint32_t* needed_blocks_begin(std::size_t b) const { return needed_.data() + needed_offset_[b]; }
   const std::uint32_t* needed_blocks_end(std::size_t b) const { return needed_.data() + needed_offset_[b + 1]; }
   std::size_t first_owner_block(std::size_t b) const { return needed_[needed_offset_[b]]; }
-  // Whether each listed pair was in contact at the last force evaluation (new-contact counts).
-  std::vector<std::uint8_t>& touching() { return touching_; }
-  const std::vector<std::uint8_t>& touching() const { return touching_; }
+  // Each listed pair's ContactState after the last force evaluation (separated, touching, or
+  // near: touched and not yet past the gap), for the collision counts; carried over by
+  // `build` for the pairs that stay listed (a pair leaves the list only beyond reach + skin,
+  // past the gap), kept by checkpoints.
+  std::vector<std::uint8_t>& contact_states() { return touching_; }
+  const std::vector<std::uint8_t>& contact_states() const { return touching_; }
 
   long builds() const { return builds_; }
   double cutoff() const { return reach_ + skin_; }
@@ -95,8 +98,8 @@ class NeighbourList {
   const std::vector<double>& reference_x() const { return ref_x_; }
   const std::vector<double>& reference_y() const { return ref_y_; }
   const std::vector<double>& reference_z() const { return ref_z_; }
-  // Restores a list from saved reference positions and flags (resume).
-  void restore(const State& reference, const std::vector<std::uint8_t>& flags, long builds);
+  // Restores a list from saved reference positions and contact states (resume).
+  void restore(const State& reference, const std::vector<std::uint8_t>& contact_states, long builds);
 
   // Cells of side >= reach + skin over x in [0, Lx), y in [0, Ly), z over the particles' span.
   struct Grid {

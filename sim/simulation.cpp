@@ -76,7 +76,7 @@ Simulation::Simulation(const Scene& scene)
 }
 
 Simulation::Simulation(const Scene& scene, State state, const State& list_reference,
-                       const std::vector<std::uint8_t>& touching, long list_builds,
+                       const std::vector<std::uint8_t>& contact_states, long list_builds,
                        double initial_energy)
     : scene_(scene),
       derived_(derive(scene)),
@@ -87,7 +87,7 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
       initial_energy_(initial_energy) {
   blocks_.resize((state_.size() + kSumBlock - 1) / kSumBlock);
   walls_ = drive_.at(time());
-  list_.restore(list_reference, touching, list_builds);
+  list_.restore(list_reference, contact_states, list_builds);
 }
 
 // One step of velocity Verlet, t -> t + dt:
@@ -249,7 +249,7 @@ namespace {
 // and constant after each such store.
 template <class Vdw>
 struct ForceInputs {
-  std::uint8_t* was;  // per entry: in contact at the last evaluation
+  std::uint8_t* was;  // per entry: its ContactState after the last evaluation
   double* pf;         // per entry: the force on its lower slot
   const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
   const double *x, *y, *z, *pvx, *pvy, *pvz;
@@ -260,6 +260,7 @@ struct ForceInputs {
   WallLaw wall;
   WallState w;
   double d, reach2, lx, ly;
+  double gap;     // kSeparationGap_d * d: a contact counts only from beyond it
   double weight;  // m g
 };
 
@@ -268,16 +269,19 @@ struct ForceInputs {
 constexpr std::size_t kPairChunk = 64;
 struct PairTerms {
   double loss[kPairChunk], contact_energy[kPairChunk], vdw_energy[kPairChunk];
-  double touch[kPairChunk];  // 1 where the pair touches, else 0
+  double touch[kPairChunk];  // contact_now: 1 touching, 2 within the gap, 0 beyond it
 };
 
 // The one pair loop, over entries [k0, k1) (pairs i < j): the contact law (h < 0) or the van
 // der Waals law (h >= 0); the force on i goes into the entry. Entries listed within reach +
-// skin but beyond the range get zero force and no terms. Two forms, chosen per block (see
-// pairs_of_block): kVector has no branch, so that the compiler vectorises it (where a block's
-// pairs are in range or not, touching or not, at random, a mispredicted branch costs more
-// than the arithmetic it skips), and leaves the terms of the ordered sums in t; the scalar
-// form skips the pairs beyond the range and adds the terms to `sums` as it goes. Per entry
+// skin but beyond the range get zero force and no terms. Each entry's ContactState (in `was`)
+// follows: a new contact (a collision) is one that touches from kSeparated, and a pair is
+// separated beyond the gap or beyond the range (see kSeparationGap_d). Two forms, chosen per
+// block (see pairs_of_block): kVector has no branch, so that the compiler vectorises it
+// (where a block's pairs are in range or not, touching or not, at random, a mispredicted
+// branch costs more than the arithmetic it skips), and leaves the terms of the ordered sums
+// and the contact states in t; the scalar form skips the pairs beyond the range and adds the
+// terms to `sums` as it goes. Per entry
 // both do the same IEEE operations in the same order (no FMA: -ffp-contract=off; the +0.0
 // the vector form adds for a skipped entry leaves sums of non-negative terms, or of terms
 // that start at +0.0, as they were), so the two forms give the same bits.
@@ -305,7 +309,7 @@ template <class Vdw, bool kEnergy, bool kVector>
     const bool in_range = r2 < a.reach2;
     if constexpr (!kVector) {
       if (!in_range) {
-        was[k] = 0;
+        was[k] = kSeparated;
         pf[3 * k] = pf[3 * k + 1] = pf[3 * k + 2] = 0.0;
         return;
       }
@@ -313,6 +317,7 @@ template <class Vdw, bool kEnergy, bool kVector>
     const double r = std::sqrt(r2), inv = 1.0 / r;
     const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
     const bool touch = h < 0.0;  // never beyond the range: there h > cutoff > 0
+    const bool separated = !in_range | (h > a.gap);  // (the scalar form left out-of-range above)
     const double dvx = a.pvx[j] - a.pvx[i], dvy = a.pvy[j] - a.pvy[i], dvz = a.pvz[j] - a.pvz[i];
     const double vn = dvx * nx + dvy * ny + dvz * nz;
     const ForceEnergy c = a.contact.eval(-h, vn);
@@ -324,11 +329,12 @@ template <class Vdw, bool kEnergy, bool kVector>
     pf[3 * k + 2] = in_range ? fz : 0.0;
     const double rate = a.contact.dissipation_rate(vn);
     if constexpr (kVector) {
-      touching[k - k0] = touch ? 1.0 : 0.0;  // the contact flags after the loop: bytes and
-      loss[k - k0] = touch ? rate : 0.0;     // counters here would narrow the vectors
+      // The contact states after the loop: bytes and counters here would narrow the vectors.
+      touching[k - k0] = touch ? 1.0 : separated ? 0.0 : 2.0;  // contact_now, as a double
+      loss[k - k0] = touch ? rate : 0.0;
     } else {
-      new_contacts += std::uint64_t(touch & (was[k] == 0));
-      was[k] = touch;
+      new_contacts += std::uint64_t(touch & (was[k] == kSeparated));
+      was[k] = next_contact_state(was[k], contact_now(touch, separated));
       contacts += std::uint64_t(touch);
       sums.pair_loss += touch ? rate : 0.0;
     }
@@ -347,10 +353,10 @@ template <class Vdw, bool kEnergy, bool kVector>
 #pragma omp simd reduction(max : max_overlap)
     for (std::size_t k = k0; k < k1; ++k) entry(k);
     for (std::size_t k = k0; k < k1; ++k) {
-      const bool touch = touching[k - k0] != 0.0;
-      new_contacts += std::uint64_t(touch & (was[k] == 0));
-      was[k] = touch;
-      contacts += std::uint64_t(touch);
+      const unsigned now = unsigned(touching[k - k0]);  // 0, 1 or 2: exact
+      new_contacts += std::uint64_t(now & (was[k] == kSeparated));  // now & 1: touching
+      was[k] = next_contact_state(was[k], now);
+      contacts += std::uint64_t(now & 1);
     }
   } else {
     for (std::size_t k = k0; k < k1; ++k) entry(k);
@@ -514,7 +520,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     v->resize(n);
   std::fill_n(pair_force_.begin() + 3 * list_.padding_entry(), 3, -0.0);
   using Inputs = ForceInputs<Vdw>;
-  const Inputs inputs{list_.touching().data(), pair_force_.data(), list_.offsets(), list_.owners(),
+  const Inputs inputs{list_.contact_states().data(), pair_force_.data(), list_.offsets(), list_.owners(),
                       list_.partners(), list_.incidence_offsets(), list_.incidences(),
                       state_.x.data(), state_.y.data(), state_.z.data(),
                       pass == Pass::step ? pvx_.data() : state_.vx.data(),
@@ -525,6 +531,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       vdw, derived_.contact, derived_.wall, walls_,
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
+                      kSeparationGap_d * derived_.diameter,
                       derived_.mass * scene_.gravity};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form. With AVX2 or AVX-512 that is the vector form on every bench
@@ -622,9 +629,19 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
         }
         sums.wall_power += f_wall * a.w.velocity;
       }
-      sums.new_wall_contacts += std::uint64_t((wall_now & ~a.wall_touching[i] & 1) != 0) +
-                                std::uint64_t((wall_now & ~a.wall_touching[i] & 2) != 0);
-      a.wall_touching[i] = wall_now;
+      // Each wall's ContactState (bits 0-1 bottom, 2-3 top): a wall contact counts when the
+      // particle touches from beyond the gap (see kSeparationGap_d). Only particles touching
+      // a wall now or at the last evaluation change theirs (few: the branch predicts).
+      if ((wall_now | a.wall_touching[i]) != 0) {
+        const std::uint8_t was_bottom = a.wall_touching[i] & 3, was_top = a.wall_touching[i] >> 2;
+        const bool touch_bottom = (wall_now & 1) != 0, touch_top = (wall_now & 2) != 0;
+        sums.new_wall_contacts += std::uint64_t(touch_bottom & (was_bottom == kSeparated)) +
+                                  std::uint64_t(touch_top & (was_top == kSeparated));
+        const bool beyond_bottom = zi > a.w.z_bottom + a.wall.radius + a.gap;
+        const bool beyond_top = zi < a.w.z_top - a.wall.radius - a.gap;
+        a.wall_touching[i] = std::uint8_t(next_contact_state(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
+                                          next_contact_state(was_top, contact_now(touch_top, beyond_top)) << 2);
+      }
       fz += f_wall - a.weight;
       a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
     }

@@ -19,6 +19,9 @@ struct Thermo {
   double kinetic_energy, contact_energy, vdw_energy, gravity_energy;
   double wall_work, dissipated_energy;
   double balance_residual;  // E(t) - E(0) - (W - D): zero up to integration error
+  // Pairs touching (h < 0) now; new pair and new wall contacts since step 0, each counted when
+  // it begins from separated, past a gap of kSeparationGap_d since the last contact (state.hpp
+  // ContactState: a resting bound pair chatters in and out of contact, and counts once).
   std::uint64_t contacts, collisions, wall_collisions;
   double wall_z, amplitude_d;
   double max_overlap_d;  // largest pair overlap / d
@@ -52,7 +55,7 @@ class Simulation {
   explicit Simulation(const Scene& scene);
   // Continues from a saved state (resume): forces and books come from `state`.
   Simulation(const Scene& scene, State state, const State& list_reference,
-             const std::vector<std::uint8_t>& touching, long list_builds, double initial_energy);
+             const std::vector<std::uint8_t>& contact_states, long list_builds, double initial_energy);
 
   // Partial sums of one block of slots in one force evaluation.
   struct BlockSums {

@@ -15,6 +15,45 @@ namespace vdwgran {
 // summed in slot order) and then over blocks in order: the same bits for any thread count.
 inline constexpr std::size_t kSumBlock = 256;
 
+// Contact states, for counting collisions (Books::collisions and wall_collisions: the collision
+// frequency f_coll of Eqs. 8-9). The vdW force is zero for h <= 0 and finite for h > 0 (Eq. 4),
+// so a resting bound pair sits at the kink h = 0 and chatters in and out of contact by ~1e-6 d,
+// about once per contact time: the plain rule "touching now, not at the last evaluation"
+// counted 7,644 contacts in 1 s of one bound pair at rest. So a contact is new only when the
+// pair touches from kSeparated; after a contact it stays kNear until its gap h exceeds
+// kSeparationGap_d * d (or the pair leaves the range of the forces, reach = d + h_c).
+// Particle and wall alike (the wall has no vdW, but a particle on it under gravity is held
+// by m g only, 1.7e-4 of the pair's pull at contact at the paper's check value g = 1e-4 m/s^2,
+// and a bound partner's chatter kicks it off the wall and back: 75 wall contacts in 1 s for a
+// column of three bound particles resting on the bottom wall with the plain rule, 1 with the
+// gap; at g = 0, a shaken gas with clusters at phi = 0.33 made 18% fewer wall contacts and
+// 21% fewer pair contacts with the gap).
+enum ContactState : std::uint8_t { kSeparated = 0, kTouching = 1, kNear = 2 };
+
+// The gap past which a pair (or a particle and a wall) counts as separated, in diameters:
+// 0.05 d, a fifth of the vdW range (vdw.cutoff_d = 0.25 d) and
+//   - 5e4 times the chatter (1e-6 d);
+//   - 5 times the rattle of a bound pair at 1.3 mm/s relative (0.011 d, 12% of the well
+//     depth 5.6e-15 J at the default shift): to reach 0.05 d from contact a bound pair needs
+//     43% of the well, a relative speed of 2.4 mm/s (3.7 mm/s escapes);
+//   - 1/18 of the Enskog free path d / (6 sqrt(2) phi chi(phi)) at phi = 0.1 (0.90 d) and 1/7
+//     at phi = 0.2 (0.34 d), so that a gas collision is seldom missed: missing one takes
+//     a third particle turning the pair back within 0.05 d of separation.
+// Fixed here, not a scene key: it changes only the counts, never the trajectory.
+inline constexpr double kSeparationGap_d = 0.05;
+
+// What one evaluation finds: touching (h < 0), within the gap (0 <= h <= gap: kNear), or
+// beyond it (kSeparated).
+inline unsigned contact_now(bool touch, bool separated) {
+  return unsigned(touch) | unsigned(!touch & !separated) << 1;
+}
+// The state after an evaluation that finds `now`: a pair within the gap stays near only if it
+// was touching or near. A contact counts when now == kTouching and was == kSeparated. Without
+// branches: it runs for every listed pair at every step, touching or not at random.
+inline std::uint8_t next_contact_state(std::uint8_t was, unsigned now) {
+  return std::uint8_t(now & (1u | unsigned(was != kSeparated) << 1));
+}
+
 // The energy books (PHYSICS.md "Energy bookkeeping"), accumulated every step by the
 // trapezoid rule from the total powers of consecutive force evaluations.
 struct Books {
@@ -22,8 +61,8 @@ struct Books {
   double dissipated = 0;         // J, taken by the pair and wall dashpots
   double wall_power_prev = 0;    // W, at the previous force evaluation
   double dissipation_prev = 0;   // W, at the previous force evaluation
-  std::uint64_t collisions = 0;       // new pair contacts
-  std::uint64_t wall_collisions = 0;  // new wall contacts
+  std::uint64_t collisions = 0;       // new pair contacts (from kSeparated)
+  std::uint64_t wall_collisions = 0;  // new wall contacts (from kSeparated)
 };
 
 struct State {
@@ -32,7 +71,9 @@ struct State {
   std::vector<double> x, y, z;     // positions, m
   std::vector<double> vx, vy, vz;  // velocities at the full step, m/s
   std::vector<double> fx, fy, fz;  // forces of the last evaluation, N
-  std::vector<std::uint8_t> wall_touching;  // bit 0 bottom, bit 1 top, at the last evaluation
+  // Per particle, its ContactState with the bottom wall (bits 0-1) and the top wall (bits 2-3)
+  // after the last evaluation.
+  std::vector<std::uint8_t> wall_touching;
   Books books;
 
   std::size_t size() const { return x.size(); }

@@ -43,7 +43,7 @@ void expect_same_state(const Simulation& a, const Simulation& b) {
     EXPECT_EQ(0, std::memcmp((s.*m).data(), (t.*m).data(), s.size() * sizeof(double)));
   EXPECT_EQ(s.wall_touching, t.wall_touching);
   EXPECT_EQ(0, std::memcmp(&s.books, &t.books, sizeof(Books)));
-  EXPECT_EQ(a.neighbours().touching(), b.neighbours().touching());
+  EXPECT_EQ(a.neighbours().contact_states(), b.neighbours().contact_states());
   EXPECT_EQ(a.neighbours().builds(), b.neighbours().builds());
   EXPECT_EQ(a.state_hash(), b.state_hash());
 }

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+
 #include "sim/cpu.hpp"
 #include "test_helpers.hpp"
 
@@ -60,7 +62,8 @@ TEST(Determinism, IncidenceGroupsGiveTheSameBits) {
 
 // Every form of the pair loop (scalar, vector at each width, the default, and the per-block
 // choice between scalar and vector, which follows timings) gives the same bits, on a gas at
-// phi = 0.26 and one at 0.33.
+// phi = 0.26 and one at 0.33, and the same collision counts and contact state of every
+// listed pair (the vector form fills them in after its loop), near pairs among them.
 TEST(Determinism, PairLoopFormsGiveTheSameBits) {
   const char* dense =
       "[particles]\ncount = 1700\n[box]\nsize_d = [16.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
@@ -71,6 +74,8 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
   if (cpu_has_avx512()) forms.push_back(PairKernel::vector_avx512);
   for (const char* text : {kScene, dense}) {
     std::vector<std::string> hashes;
+    std::vector<std::vector<std::uint64_t>> counts;
+    std::vector<std::vector<std::uint8_t>> states;
     for (PairKernel form : forms) {
       set_pair_kernel(form);
       omp_set_num_threads(2);
@@ -82,9 +87,16 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
       }
       EXPECT_GT(contacts, 0) << "the scene must have touching pairs";
       hashes.push_back(sim.state_hash());
+      counts.push_back({sim.state().books.collisions, sim.state().books.wall_collisions});
+      states.push_back(sim.neighbours().contact_states());
     }
     set_pair_kernel(PairKernel::automatic);
-    for (std::size_t f = 1; f < forms.size(); ++f) EXPECT_EQ(hashes[0], hashes[f]) << "form " << f;
+    EXPECT_GT(std::count(states[0].begin(), states[0].end(), kNear), 0) << "the scene must have near pairs";
+    for (std::size_t f = 1; f < forms.size(); ++f) {
+      EXPECT_EQ(hashes[0], hashes[f]) << "form " << f;
+      EXPECT_EQ(counts[0], counts[f]) << "form " << f;
+      EXPECT_EQ(states[0], states[f]) << "form " << f;
+    }
   }
 }
 

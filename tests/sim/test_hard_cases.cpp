@@ -136,6 +136,7 @@ TEST(HardCases, SqueezedBetweenAWallAtPeakSpeedAndNeighbours) {
   Simulation sim(test::scene("[box]\nsize_d = [10.0, 10.0, 18.5]\n[drive]\namplitude_d = 0.7\n[init]\nmode = "
                              "\"explicit\"\npositions_d = [" + positions + "]\nvelocities = [" + velocities + "]\n"));
   const GuardLimits limits = guard_limits(sim.derived());
+  const std::uint64_t touching_at_start = sim.thermo().contacts;
   double worst_pair = 0, worst_wall = 0, worst_residual = 0;
   for (long k = 0; k < 3000; ++k) {
     sim.step(true);
@@ -152,7 +153,11 @@ TEST(HardCases, SqueezedBetweenAWallAtPeakSpeedAndNeighbours) {
   EXPECT_LT(worst_wall, 0.05);
   EXPECT_GT(worst_wall, 0.0);
   EXPECT_LT(worst_residual, 1e-3);
-  EXPECT_GT(sim.state().books.collisions, 4u);
+  // Each of the five pairs of the column touches: the pairs that touch at step 0 (spaced d
+  // apart, some overlap by rounding) count no new contact; the rest count one each.
+  std::printf("pairs touching at step 0: %llu, collisions %llu\n", (unsigned long long)touching_at_start,
+              (unsigned long long)sim.state().books.collisions);
+  EXPECT_EQ(touching_at_start + sim.state().books.collisions, 5u);
 }
 
 // An FCC block, 4 x 4 x 4 cells (256 particles), nearest neighbours at 0.999 d: every particle
