@@ -4,6 +4,7 @@ add_library(vdwgran_analysis STATIC
   neighbors.cpp
   spherical_harmonics.cpp
   bond_order.cpp
+  cna.cpp
   clusters.cpp
   rdf.cpp
   density.cpp

@@ -116,14 +116,18 @@ FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames) {
 void validate(const AnalysisOptions& o) {
   const PhaseThresholds& t = o.phase;
   require(o.rc_d > 0.0 && o.rc_d < 5.0, "--rc", o.rc_d, "0 < rc < 5, in units of d");
+  require(o.solid_rc_d > 0.0 && o.solid_rc_d < 5.0, "--solid-rc", o.solid_rc_d,
+          "0 < solid rc < 5, in units of d");
+  require(o.nucleus_size >= 1, "--nucleus-size", o.nucleus_size, ">= 1 particle");
   require(t.local_radius_d >= 1.0 && t.local_radius_d < 5.0, "--local-radius", t.local_radius_d,
           "1 <= radius < 5, in units of d");
   require(o.rdf_r_max_d >= 0.0, "--rdf-rmax", o.rdf_r_max_d, ">= 0 d; 0 skips g(r)");
   require(o.rdf_dr_d > 0.0 && o.rdf_dr_d <= 1.0, "--rdf-dr", o.rdf_dr_d, "0 < dr <= 1 d");
+  require(t.density_contrast >= 1.0, "--density-contrast", t.density_contrast, ">= 1");
   require(t.profile_bin_d > 0.0, "--profile-bin", t.profile_bin_d, "> 0 d");
   for (auto [name, v] : {std::pair{"--dense-phi", t.dense_local_phi},
-                         {"--plug-phi", t.plug_phi},
-                         {"--gas-phi", t.gas_phi},
+                         {"--plug-fraction", t.plug_fraction},
+
                          {"--liquid-phi", t.liquid_local_phi},
                          {"--cluster-fraction", t.cluster_fraction},
                          {"--pc-fraction", t.pc_crystalline_fraction}}) {
@@ -187,11 +191,13 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
       r.rdf_r_max_used = rdf->r_max();
     }
     for (int k = 0; k < 3; ++k) {
-      if (box.periodic[k] &&
-          !(std::max(options.rc_d, options.phase.local_radius_d) < 0.5 * box.length[k])) {
+      const double reach =
+          std::max({options.rc_d, options.solid_rc_d, options.phase.local_radius_d});
+      if (box.periodic[k] && !(reach < 0.5 * box.length[k])) {
         throw InputError(hd.path + ": box edge " + std::to_string(k) + " is only " +
                          std::to_string(box.length[k]) +
-                         " d; the neighbour radii need more than twice --rc and --local-radius");
+                         " d; the neighbour radii need more than twice --rc, --solid-rc and "
+                         "--local-radius");
       }
     }
 
@@ -269,11 +275,24 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     m.dense_fraction += f.metrics.dense_fraction / nf;
     m.crystalline_fraction += f.metrics.crystalline_fraction / nf;
     m.dense_crystalline_fraction += f.metrics.dense_crystalline_fraction / nf;
+    m.plug_crystalline_fraction += f.metrics.plug_crystalline_fraction / nf;
+    m.largest_solid_cluster_fraction += f.metrics.largest_solid_cluster_fraction / nf;
+    for (int k = 0; k < kStructureCount; ++k) {
+      m.structure_fractions[k] += f.metrics.structure_fractions[k] / nf;
+    }
     m.mean_z += f.metrics.mean_z / nf;
     m.mean_z_dense += f.metrics.mean_z_dense / nf;
     m.mean_q6 += f.metrics.mean_q6 / nf;
     m.mean_q6_dense += f.metrics.mean_q6_dense / nf;
     m.mean_local_phi += f.metrics.mean_local_phi / nf;
+  }
+  for (const FrameRecord& f : r.frames) {
+    if (f.metrics.largest_solid_cluster >= options.nucleus_size) {
+      r.nucleation_frame = f.index;
+      r.nucleation_step = f.step;
+      r.nucleation_time = f.time;
+      break;
+    }
   }
   std::vector<double> sorted = seconds;
   std::sort(sorted.begin(), sorted.end());

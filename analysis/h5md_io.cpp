@@ -496,11 +496,13 @@ std::vector<double> per_frame(const AnalysisReport& r, F get) {
 void write_thresholds(hid_t g, const AnalysisOptions& o) {
   const PhaseThresholds& t = o.phase;
   attribute(g, "rc_d", o.rc_d);
+  attribute(g, "solid_rc_d", o.solid_rc_d);
+  attribute(g, "nucleus_size", o.nucleus_size);
   attribute(g, "local_radius_d", t.local_radius_d);
   attribute(g, "dense_local_phi", t.dense_local_phi);
   attribute(g, "profile_bin_d", t.profile_bin_d);
-  attribute(g, "plug_phi", t.plug_phi);
-  attribute(g, "gas_phi", t.gas_phi);
+  attribute(g, "plug_fraction", t.plug_fraction);
+  attribute(g, "density_contrast", t.density_contrast);
   attribute(g, "cluster_fraction", t.cluster_fraction);
   attribute(g, "pc_crystalline_fraction", t.pc_crystalline_fraction);
   attribute(g, "liquid_local_phi", t.liquid_local_phi);
@@ -565,6 +567,23 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
           per_frame(r, [](auto& x) { return x.metrics.largest_solid_cluster; }));
     write(g.get(), "largest_dense_cluster",
           per_frame(r, [](auto& x) { return x.metrics.largest_dense_cluster; }));
+    write(g.get(), "plug_crystalline_fraction",
+          per_frame(r, [](auto& x) { return x.metrics.plug_crystalline_fraction; }));
+    write(g.get(), "largest_solid_cluster_fraction",
+          per_frame(r, [](auto& x) { return x.metrics.largest_solid_cluster_fraction; }));
+    write(g.get(), "plug_fraction", per_frame(r, [](auto& x) { return x.evidence.plug_fraction; }));
+    write(g.get(), "plug_local_phi",
+          per_frame(r, [](auto& x) { return x.evidence.plug_local_phi; }));
+    write(g.get(), "rest_local_phi",
+          per_frame(r, [](auto& x) { return x.evidence.rest_local_phi; }));
+    for (auto [name, s] : {std::pair{"fcc_fraction", Structure::kFcc},
+                           {"hcp_fraction", Structure::kHcp},
+                           {"bcc_fraction", Structure::kBcc},
+                           {"ico_fraction", Structure::kIco},
+                           {"other_fraction", Structure::kOther}}) {
+      write(g.get(), name,
+            per_frame(r, [s = s](auto& x) { return x.metrics.structure_fractions[int(s)]; }));
+    }
     write(g.get(), "largest_cluster_fraction",
           per_frame(r, [](auto& x) { return x.evidence.largest_cluster_fraction; }));
     write(g.get(), "largest_cluster_spans_x",
@@ -613,6 +632,22 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     std::vector<double> peaks;
     for (const Peak& p : r.q6_peaks_dense) peaks.push_back(p.position);
     write(g.get(), "q6_peaks_dense", peaks);
+    attribute(g.get(), "fcc_fraction", r.mean.structure_fractions[int(Structure::kFcc)]);
+    attribute(g.get(), "hcp_fraction", r.mean.structure_fractions[int(Structure::kHcp)]);
+    attribute(g.get(), "bcc_fraction", r.mean.structure_fractions[int(Structure::kBcc)]);
+    attribute(g.get(), "ico_fraction", r.mean.structure_fractions[int(Structure::kIco)]);
+    attribute(g.get(), "other_fraction", r.mean.structure_fractions[int(Structure::kOther)]);
+  }
+  {
+    Id g = create_group(f, "nucleation");
+    attribute(g.get(), "size", r.options.nucleus_size);
+    attribute(g.get(), "frame", r.nucleation_frame ? static_cast<int>(*r.nucleation_frame) : -1);
+    attribute(g.get(), "step",
+              r.nucleation_step ? static_cast<double>(*r.nucleation_step) : std::nan(""));
+    attribute(g.get(), "time", r.nucleation_time.value_or(std::nan("")));
+    attribute(g.get(), "rule",
+              std::string("the first analysed frame whose largest solid cluster holds >= size "
+                          "particles; frame -1 (step, time NaN) if none does"));
   }
   {
     Id g = create_group(f, "rdf");
@@ -638,6 +673,14 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "z", a.z);
     write(g.get(), "solid_bonds", a.solid_bonds);
     write(g.get(), "crystalline", a.crystalline);
+    write(g.get(), "structure", a.structure);
+    {
+      Id d(H5Dopen2(g.get(), "structure", H5P_DEFAULT), H5Dclose);
+      attribute(d.get(), "legend", std::string(kStructureLegend));
+      attribute(d.get(), "method",
+                std::string("adaptive common-neighbour analysis "
+                            "(Stukowski 2012)"));
+    }
     write(g.get(), "dense", a.dense);
     write(g.get(), "local_phi", a.local_phi);
     write(g.get(), "cluster_label", a.cluster_label);

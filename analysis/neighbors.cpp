@@ -125,4 +125,27 @@ std::vector<Pair> find_pairs(const Box& box, const Positions& positions, double 
   return pairs;
 }
 
+NeighbourLists::NeighbourLists(std::size_t n, const std::vector<Pair>& pairs)
+    : start_(n + 1, 0), entries_(2 * pairs.size()) {
+  for (const Pair& p : pairs) {
+    ++start_[p.i + 1];
+    ++start_[p.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (const Pair& p : pairs) {
+    const double r2 = dot(p.separation, p.separation);
+    entries_[fill[p.i]++] = Neighbour{p.j, r2, p.separation};
+    entries_[fill[p.j]++] =
+        Neighbour{p.i, r2, Vec3{-p.separation.x, -p.separation.y, -p.separation.z}};
+  }
+  auto closer = [](const Neighbour& a, const Neighbour& b) {
+    return a.distance_squared != b.distance_squared ? a.distance_squared < b.distance_squared
+                                                    : a.j < b.j;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(entries_.begin() + start_[i], entries_.begin() + start_[i + 1], closer);
+  }
+}
+
 }  // namespace vdwgran::analysis

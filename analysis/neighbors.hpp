@@ -53,6 +53,28 @@ class CellList {
 // All pairs closer than cutoff, sorted by (i, j).
 std::vector<Pair> find_pairs(const Box& box, const Positions& positions, double cutoff);
 
+// The neighbours of every particle in a list of pairs, nearest first: ordered by distance,
+// then by index, so the order (and everything built on it) does not depend on the order of
+// the pairs.
+class NeighbourLists {
+ public:
+  struct Neighbour {
+    std::int32_t j = 0;
+    double distance_squared = 0.0;
+    Vec3 separation;  // minimum image of r_j - r_i
+  };
+
+  NeighbourLists(std::size_t n_particles, const std::vector<Pair>& pairs);
+
+  std::size_t size() const { return start_.size() - 1; }
+  int count(std::size_t i) const { return start_[i + 1] - start_[i]; }
+  const Neighbour* of(std::size_t i) const { return &entries_[start_[i]]; }
+
+ private:
+  std::vector<int> start_;  // CSR over particles
+  std::vector<Neighbour> entries_;
+};
+
 template <class Visit>
 void CellList::for_each_pair(Visit&& visit) const {
   const int n_cells = static_cast<int>(upper_neighbours_.size());

@@ -18,19 +18,24 @@ PhaseDecision classify_phase(const PhaseEvidence& e, const PhaseThresholds& t) {
                               "spans x",
                               e.largest_cluster_fraction, t.cluster_fraction)};
   }
-  if (e.profile_max >= t.plug_phi && e.profile_min <= t.gas_phi) {
-    const std::string profile =
-        format("x profile max %.4f >= plug %.4f", e.profile_max, t.plug_phi) +
-        format(" and min %.4f <= gas %.4f", e.profile_min, t.gas_phi);
-    if (e.dense_crystalline_fraction >= t.pc_crystalline_fraction) {
-      return {"PC-gas", profile + format("; crystalline fraction of the dense part %.4f >= %.4f",
-                                         e.dense_crystalline_fraction, t.pc_crystalline_fraction)};
+  const bool plug = e.plug_fraction >= t.plug_fraction;
+  const bool gas = e.plug_local_phi >= t.density_contrast * e.rest_local_phi;
+  const std::string parts =
+      format(plug ? "plug (largest dense cluster) holds %.4f >= %.4f of N"
+                  : "plug (largest dense cluster) holds %.4f < %.4f of N",
+             e.plug_fraction, t.plug_fraction) +
+      format(gas ? ", its mean local phi %.4f >= %.4f" : ", its mean local phi %.4f < %.4f",
+             e.plug_local_phi, t.density_contrast) +
+      format(" x %.4f outside it", e.rest_local_phi, 0.0);
+  if (plug && gas) {
+    if (e.plug_crystalline_fraction >= t.pc_crystalline_fraction) {
+      return {"PC-gas", parts + format("; crystalline fraction of the plug %.4f >= %.4f",
+                                       e.plug_crystalline_fraction, t.pc_crystalline_fraction)};
     }
-    return {"RCP-gas", profile + format("; crystalline fraction of the dense part %.4f < %.4f",
-                                        e.dense_crystalline_fraction, t.pc_crystalline_fraction)};
+    return {"RCP-gas", parts + format("; crystalline fraction of the plug %.4f < %.4f",
+                                      e.plug_crystalline_fraction, t.pc_crystalline_fraction)};
   }
-  const std::string flat =
-      format("no plug and gas in the x profile (max %.4f, min %.4f)", e.profile_max, e.profile_min);
+  const std::string flat = "no coexistence: " + parts;
   if (e.mean_local_phi >= t.liquid_local_phi) {
     return {"liquid",
             flat + format("; mean local phi %.4f >= %.4f", e.mean_local_phi, t.liquid_local_phi)};

@@ -9,10 +9,10 @@ struct PhaseThresholds {
   double local_radius_d = 1.8;            // probe radius of the local filling fraction
   double dense_local_phi = 0.30;          // a particle is dense at phi_loc >= this
   double profile_bin_d = 2.0;             // x-profile bin width (Lx/width rounded)
-  double plug_phi = 0.30;                 // an x bin is plug at phi >= this
-  double gas_phi = 0.15;                  // an x bin is gas at phi <= this
+  double plug_fraction = 0.10;            // the plug (largest dense cluster) holds >= this of N
+  double density_contrast = 2.0;          // plug mean phi_loc / mean phi_loc of the rest
   double cluster_fraction = 0.90;         // largest contact cluster / N for "cluster"
-  double pc_crystalline_fraction = 0.30;  // crystalline / dense for PC (else RCP)
+  double pc_crystalline_fraction = 0.30;  // crystalline share of the plug for PC (else RCP)
   double liquid_local_phi = 0.18;         // mean phi_loc for "liquid" (else gas)
   double solid_bond_threshold = 0.7;      // ten Wolde-Frenkel d6 > this
   int min_solid_bonds = 7;                // crystalline with >= this many solid bonds
@@ -22,9 +22,12 @@ struct PhaseThresholds {
 struct PhaseEvidence {
   double largest_cluster_fraction = 0.0;        // largest contact cluster (bonds within r_c) / N
   bool largest_cluster_spans_x = false;         // it wraps around the periodic x direction
-  double profile_max = 0.0, profile_min = 0.0;  // of the x-profile bins
-  double dense_crystalline_fraction = 0.0;      // crystalline among dense particles
+  double plug_fraction = 0.0;                   // largest dense cluster / N
+  double plug_local_phi = 0.0;                  // mean phi_loc in the plug
+  double rest_local_phi = 0.0;                  // mean phi_loc outside it (0 if none is)
+  double plug_crystalline_fraction = 0.0;       // crystalline share of the plug
   double mean_local_phi = 0.0;                  // over all particles
+  double profile_max = 0.0, profile_min = 0.0;  // of the x-profile bins (recorded, not a rule)
 };
 
 struct PhaseDecision {
@@ -33,8 +36,9 @@ struct PhaseDecision {
 };
 
 // 1. cluster:   largest_cluster_fraction >= cluster_fraction and it spans x;
-// 2. coexistence: profile_max >= plug_phi and profile_min <= gas_phi; then
-//      PC-gas if dense_crystalline_fraction >= pc_crystalline_fraction, else RCP-gas;
+// 2. coexistence: plug_fraction >= plug_fraction and plug_local_phi >= density_contrast x
+//      rest_local_phi (a plug and a fluid around it much thinner than itself);
+//      then PC-gas if plug_crystalline_fraction >= pc_crystalline_fraction, else RCP-gas;
 // 3. homogeneous: liquid if mean_local_phi >= liquid_local_phi, else homogeneous-gas.
 PhaseDecision classify_phase(const PhaseEvidence& evidence, const PhaseThresholds& thresholds);
 

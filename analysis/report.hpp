@@ -50,6 +50,10 @@ struct AnalysisReport {
   std::string phase;  // the most frequent frame label (ties: latest)
   std::map<std::string, int> phase_counts;
   FrameMetrics mean;  // frame average of the metrics (counts rounded)
+  // The first analysed frame whose largest solid cluster holds >= options.nucleus_size.
+  std::optional<std::size_t> nucleation_frame;
+  std::optional<std::int64_t> nucleation_step;
+  std::optional<double> nucleation_time;  // s; none when the file has no time either
 
   FrameAnalysis last_frame;  // per-particle arrays of the last analysed frame
   double median_frame_seconds = 0.0;

@@ -9,11 +9,13 @@ namespace {
 json thresholds_json(const AnalysisOptions& o) {
   const PhaseThresholds& t = o.phase;
   return json{{"rc_d", o.rc_d},
+              {"solid_rc_d", o.solid_rc_d},
+              {"nucleus_size", o.nucleus_size},
               {"local_radius_d", t.local_radius_d},
               {"dense_local_phi", t.dense_local_phi},
               {"profile_bin_d", t.profile_bin_d},
-              {"plug_phi", t.plug_phi},
-              {"gas_phi", t.gas_phi},
+              {"plug_fraction", t.plug_fraction},
+              {"density_contrast", t.density_contrast},
               {"cluster_fraction", t.cluster_fraction},
               {"pc_crystalline_fraction", t.pc_crystalline_fraction},
               {"liquid_local_phi", t.liquid_local_phi},
@@ -23,13 +25,27 @@ json thresholds_json(const AnalysisOptions& o) {
 
 const char* kRules =
     "per frame, in order: cluster if the largest contact cluster (bonds < rc_d) holds >= "
-    "cluster_fraction of the particles and wraps around x; else coexistence if some x-profile "
-    "bin has phi >= plug_phi and some bin phi <= gas_phi, then PC-gas if the crystalline "
-    "fraction of the dense particles (local phi >= dense_local_phi) is >= "
-    "pc_crystalline_fraction, else RCP-gas; else liquid if the mean local phi >= "
-    "liquid_local_phi, else homogeneous-gas. Crystalline: >= min_solid_bonds neighbours with "
-    "normalised q6.q6* > solid_bond_threshold. The run's label is the most frequent frame "
-    "label (ties: the one seen last).";
+    "cluster_fraction of the particles and wraps around x; else coexistence if the plug (the "
+    "largest cluster of dense particles, local phi >= dense_local_phi, joined by pairs < "
+    "solid_rc_d) holds >= plug_fraction of the particles and its mean local phi is >= "
+    "density_contrast times the mean local phi of the particles outside it (none outside: a "
+    "gas), then "
+    "PC-gas if the crystalline fraction of the plug is >= pc_crystalline_fraction, else "
+    "RCP-gas; else liquid if the mean local phi >= liquid_local_phi, else homogeneous-gas. "
+    "Crystalline: >= min_solid_bonds neighbours within solid_rc_d with normalised q6.q6* > "
+    "solid_bond_threshold (q6m over the neighbours within solid_rc_d). The run's label is the "
+    "most frequent frame label (ties: the one seen last).";
+
+json structure_json(const std::array<double, kStructureCount>& f) {
+  return json{{"fcc", f[int(Structure::kFcc)]},
+              {"hcp", f[int(Structure::kHcp)]},
+              {"bcc", f[int(Structure::kBcc)]},
+              {"ico", f[int(Structure::kIco)]},
+              {"other", f[int(Structure::kOther)]},
+              {"method",
+               "adaptive common-neighbour analysis (Stukowski 2012), share of all particles, "
+               "frame average"}};
+}
 
 }  // namespace
 
@@ -37,7 +53,10 @@ json summary_json(const AnalysisReport& r) {
   json frames_steps = json::array(), frames_times = json::array();
   json ts_phase = json::array(), ts_dense = json::array(), ts_xtal = json::array(),
        ts_xtal_dense = json::array(), ts_z = json::array(), ts_z_dense = json::array(),
-       ts_cluster = json::array();
+       ts_cluster = json::array(), ts_xtal_plug = json::array(), ts_solid_cluster = json::array(),
+       ts_solid_cluster_fraction = json::array();
+  std::array<json, kStructureCount> ts_structure;
+  for (json& a : ts_structure) a = json::array();
   for (const FrameRecord& f : r.frames) {
     frames_steps.push_back(f.step);
     frames_times.push_back(f.time ? json(*f.time) : json(nullptr));
@@ -48,6 +67,12 @@ json summary_json(const AnalysisReport& r) {
     ts_z.push_back(f.metrics.mean_z);
     ts_z_dense.push_back(f.metrics.mean_z_dense);
     ts_cluster.push_back(f.evidence.largest_cluster_fraction);
+    ts_xtal_plug.push_back(f.metrics.plug_crystalline_fraction);
+    ts_solid_cluster.push_back(f.metrics.largest_solid_cluster);
+    ts_solid_cluster_fraction.push_back(f.metrics.largest_solid_cluster_fraction);
+    for (int k = 0; k < kStructureCount; ++k) {
+      ts_structure[k].push_back(f.metrics.structure_fractions[k]);
+    }
   }
   json peaks = json::array(), peaks_detail = json::array(), peaks_all = json::array();
   for (const Peak& p : r.q6_peaks_dense) {
@@ -78,7 +103,18 @@ json summary_json(const AnalysisReport& r) {
   j["thresholds"] = thresholds_json(r.options);
   j["dense_fraction"] = r.mean.dense_fraction;
   j["crystalline_fraction"] = {{"dense", r.mean.dense_crystalline_fraction},
-                               {"overall", r.mean.crystalline_fraction}};
+                               {"overall", r.mean.crystalline_fraction},
+                               {"plug", r.mean.plug_crystalline_fraction}};
+  j["largest_solid_cluster_fraction"] = r.mean.largest_solid_cluster_fraction;
+  j["structure"] = structure_json(r.mean.structure_fractions);
+  j["nucleation"] = {
+      {"size", r.options.nucleus_size},
+      {"time", r.nucleation_time ? json(*r.nucleation_time) : json(nullptr)},
+      {"frame", r.nucleation_frame ? json(*r.nucleation_frame) : json(nullptr)},
+      {"step", r.nucleation_step ? json(*r.nucleation_step) : json(nullptr)},
+      {"rule",
+       "the first analysed frame whose largest solid cluster holds >= size particles; null "
+       "if none does"}};
   j["mean_Z"] = r.mean.mean_z;
   j["mean_Z_dense"] = r.mean.mean_z_dense;
   j["mean_q6"] = r.mean.mean_q6;
@@ -133,7 +169,14 @@ json summary_json(const AnalysisReport& r) {
                       {"dense_crystalline_fraction", ts_xtal_dense},
                       {"mean_Z", ts_z},
                       {"mean_Z_dense", ts_z_dense},
-                      {"largest_cluster_fraction", ts_cluster}};
+                      {"largest_cluster_fraction", ts_cluster},
+                      {"plug_crystalline_fraction", ts_xtal_plug},
+                      {"largest_solid_cluster", ts_solid_cluster},
+                      {"largest_solid_cluster_fraction", ts_solid_cluster_fraction},
+                      {"fcc_fraction", ts_structure[int(Structure::kFcc)]},
+                      {"hcp_fraction", ts_structure[int(Structure::kHcp)]},
+                      {"bcc_fraction", ts_structure[int(Structure::kBcc)]},
+                      {"ico_fraction", ts_structure[int(Structure::kIco)]}};
   return j;
 }
 

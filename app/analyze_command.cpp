@@ -30,10 +30,12 @@ void run(AnalyzeArguments& a, const CLI::App& sub) {
   if (!a.quiet) {
     const analysis::AnalysisReport& r = result.report;
     std::printf(
-        "%s: %s, %zu frames (%zu..%zu), N = %zu, dense %.3f, crystalline %.3f of dense, "
-        "mean Z dense %.2f, %.3f s/frame\n",
+        "%s: %s, %zu frames (%zu..%zu), N = %zu, dense %.3f, crystalline %.3f of the plug, "
+        "FCC %.3f HCP %.3f, mean Z dense %.2f, %.3f s/frame\n",
         r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.n_particles,
-        r.mean.dense_fraction, r.mean.dense_crystalline_fraction, r.mean.mean_z_dense,
+        r.mean.dense_fraction, r.mean.plug_crystalline_fraction,
+        r.mean.structure_fractions[int(analysis::Structure::kFcc)],
+        r.mean.structure_fractions[int(analysis::Structure::kHcp)], r.mean.mean_z_dense,
         r.median_frame_seconds);
     std::printf("wrote %s and %s\n", result.analysis_path.c_str(), result.summary_path.c_str());
   }
@@ -49,7 +51,8 @@ void add_analyze_command(CLI::App& app) {
   CLI::App* sub =
       app.add_subcommand("analyze",
                          "Structure analysis of an H5MD trajectory: g(r), q6/q4, Z, solid bonds, "
-                         "clusters, x profile, phase label -> analysis.h5 and summary.json");
+                         "a-CNA structures, clusters, x profile, phase label, nucleation -> "
+                         "analysis.h5 and summary.json");
   sub->add_option("input", q.input, "TRAJ.h5 or a run directory holding traj.h5")->required();
   sub->add_option("-o,--output", q.output,
                   "output directory, or FILE.h5 (default: next to the input)");
@@ -64,6 +67,13 @@ void add_analyze_command(CLI::App& app) {
   sub->add_option("--group", q.group, "particle group under /particles")->default_val("all");
   sub->add_option("--rc", o.rc_d, "neighbour radius for Z, q_l and contacts, in d")
       ->default_val(o.rc_d);
+  sub->add_option("--solid-rc", o.solid_rc_d,
+                  "neighbour shell of the solid-bond test (q6m vectors, d6, crystalline, "
+                  "solid and dense clusters) and of the a-CNA neighbour search, in d")
+      ->default_val(o.solid_rc_d);
+  sub->add_option("--nucleus-size", o.nucleus_size,
+                  "nucleation: the first frame whose largest solid cluster holds this many")
+      ->default_val(o.nucleus_size);
   sub->add_option("--rdf-rmax", o.rdf_r_max_d, "g(r) range in d (0: skip g(r))")
       ->default_val(o.rdf_r_max_d);
   sub->add_option("--rdf-dr", o.rdf_dr_d, "g(r) bin width in d")->default_val(o.rdf_dr_d);
@@ -79,14 +89,17 @@ void add_analyze_command(CLI::App& app) {
       ->default_val(t.dense_local_phi);
   sub->add_option("--profile-bin", t.profile_bin_d, "x-profile bin width in d")
       ->default_val(t.profile_bin_d);
-  sub->add_option("--plug-phi", t.plug_phi, "plug bin: x-profile phi >= this")
-      ->default_val(t.plug_phi);
-  sub->add_option("--gas-phi", t.gas_phi, "gas bin: x-profile phi <= this")->default_val(t.gas_phi);
+  sub->add_option("--plug-fraction", t.plug_fraction,
+                  "coexistence: the plug (largest dense cluster) holds >= this of N")
+      ->default_val(t.plug_fraction);
+  sub->add_option("--density-contrast", t.density_contrast,
+                  "coexistence: the plug's mean local phi >= this times that of the rest")
+      ->default_val(t.density_contrast);
   sub->add_option("--cluster-fraction", t.cluster_fraction,
                   "cluster state: largest spanning contact cluster holds >= this of N")
       ->default_val(t.cluster_fraction);
   sub->add_option("--pc-fraction", t.pc_crystalline_fraction,
-                  "PC-gas (else RCP-gas): crystalline fraction of the dense part >= this")
+                  "PC-gas (else RCP-gas): crystalline fraction of the plug >= this")
       ->default_val(t.pc_crystalline_fraction);
   sub->add_option("--liquid-phi", t.liquid_local_phi,
                   "liquid (else homogeneous gas): mean local phi >= this")

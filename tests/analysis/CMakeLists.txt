@@ -16,13 +16,15 @@ endif()
 set(H5PY_DIR ${CMAKE_CURRENT_BINARY_DIR}/h5py)
 set(H5PY_TRAJ ${H5PY_DIR}/traj.h5)
 
-foreach(name spherical_harmonics neighbors bond_order clusters rdf phase h5md_io timing)
+foreach(name spherical_harmonics neighbors bond_order clusters rdf phase structure h5md_io timing)
   add_executable(test_analysis_${name} test_${name}.cpp)
   target_link_libraries(test_analysis_${name} PRIVATE analysis_test_support GSL::gsl
                         GTest::gtest_main)
   add_test(NAME analysis_${name} COMMAND test_analysis_${name})
   set_tests_properties(analysis_${name} PROPERTIES LABELS unit TIMEOUT 120)
 endforeach()
+# Builds and relaxes a polycrystal and five random packings: a minute on a loaded machine.
+set_tests_properties(analysis_structure PROPERTIES TIMEOUT 300)
 
 # A trajectory written by h5py, read by the library test and by the executable.
 add_test(NAME analysis_h5py_write

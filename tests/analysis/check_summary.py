@@ -8,7 +8,8 @@ import sys
 
 REQUIRED = ["schema", "phase", "thresholds", "dense_fraction", "crystalline_fraction",
             "q6_peaks", "mean_Z_dense", "frames", "histograms", "rdf", "x_profile", "rc_d", "N",
-            "input", "scene_hash", "time_series"]
+            "input", "scene_hash", "time_series", "nucleation", "structure",
+            "largest_solid_cluster_fraction"]
 
 
 def main(path, expected):
@@ -18,7 +19,14 @@ def main(path, expected):
     assert not missing, f"missing keys {missing}"
     assert s["schema"] == 1, s["schema"]
     assert s["phase"] == expected, f"phase {s['phase']}, expected {expected}"
-    assert set(s["crystalline_fraction"]) == {"dense", "overall"}
+    assert set(s["crystalline_fraction"]) == {"dense", "overall", "plug"}
+    n_frames = s["frames"]["count"]
+    for key in ["crystalline_fraction", "dense_crystalline_fraction",
+                "largest_solid_cluster_fraction", "plug_crystalline_fraction", "fcc_fraction",
+                "hcp_fraction", "bcc_fraction", "ico_fraction", "largest_solid_cluster"]:
+        assert len(s["time_series"][key]) == n_frames, key
+    assert set(s["nucleation"]) >= {"size", "time", "frame"}, s["nucleation"]
+    assert set(s["structure"]) >= {"fcc", "hcp", "bcc", "ico", "other"}, s["structure"]
     h = s["histograms"]
     assert len(h["q_edges"]) == len(h["q6"]) + 1 == 101
     assert len(h["z"]) == len(h["z_values"]) == 17

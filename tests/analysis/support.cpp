@@ -122,6 +122,101 @@ Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size
 
 namespace {
 
+// Steepest descent on harmonic overlaps of unit spheres in a periodic box.
+void remove_overlaps(const Box& box, Positions& p, int iterations) {
+  std::vector<Vec3> force(p.size());
+  for (int it = 0; it < iterations; ++it) {
+    for (Vec3& f : force) f = {};
+    for (const Pair& b : find_pairs(box, p, 1.0)) {
+      const double push = (1.0 - b.distance) / std::max(b.distance, 1e-9);
+      force[b.i] = force[b.i] - push * b.separation;
+      force[b.j] = force[b.j] + push * b.separation;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = box.wrap(p[i] + 0.25 * force[i]);
+  }
+}
+
+}  // namespace
+
+Configuration distorted(Configuration c, double spacing, double strain, double noise,
+                        std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const Vec3 stretch{spacing * (1.0 + strain), spacing, spacing};
+  for (int k = 0; k < 3; ++k) c.box.length[k] *= stretch[k];
+  for (Vec3& v : c.positions) {
+    Vec3 moved{v.x * stretch.x, v.y * stretch.y, v.z * stretch.z};
+    if (noise > 0.0) moved = moved + noise * Vec3{g(rng), g(rng), g(rng)};
+    v = c.box.wrap(moved);
+  }
+  return c;
+}
+
+Configuration polycrystal(double edge, int n_grains, std::uint64_t seed, int relax_iterations) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Configuration c;
+  c.box.length = {edge, edge, edge};
+  c.box.periodic = {true, true, true};
+  std::vector<Vec3> centres;
+  for (int g = 0; g < n_grains; ++g)
+    centres.push_back({edge * u(rng), edge * u(rng), edge * u(rng)});
+  auto nearest_centre = [&](Vec3 p) {
+    int best = 0;
+    double best_d2 = 1e300;
+    for (int g = 0; g < n_grains; ++g) {
+      const Vec3 d = c.box.minimum_image(p - centres[g]);
+      if (dot(d, d) < best_d2) best_d2 = dot(d, d), best = g;
+    }
+    return best;
+  };
+  // A lattice block around each centre large enough to cover its Voronoi cell.
+  const Configuration cell = fcc(1);
+  const double a = std::sqrt(2.0);
+  const int reach = static_cast<int>(std::ceil(0.5 * edge / a)) + 1;
+  Positions candidates;
+  for (int g = 0; g < n_grains; ++g) {
+    const auto rot = random_rotation(rng);
+    for (int k = -reach; k <= reach; ++k)
+      for (int j = -reach; j <= reach; ++j)
+        for (int i = -reach; i <= reach; ++i)
+          for (const Vec3& b : cell.positions) {
+            const Vec3 offset = rotate(rot, a * Vec3{double(i), double(j), double(k)} + b);
+            if (std::abs(offset.x) > 0.5 * edge || std::abs(offset.y) > 0.5 * edge ||
+                std::abs(offset.z) > 0.5 * edge) {
+              continue;  // another image of the block covers it
+            }
+            const Vec3 p = c.box.wrap(centres[g] + offset);
+            if (nearest_centre(p) == g) candidates.push_back(p);
+          }
+  }
+  // Drop points that overlap grains placed before them (cell list via find_pairs).
+  std::vector<std::uint8_t> dropped(candidates.size(), 0);
+  for (const Pair& b : find_pairs(c.box, candidates, 0.85)) {
+    if (!dropped[b.i]) dropped[b.j] = 1;
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!dropped[i]) c.positions.push_back(candidates[i]);
+  }
+  remove_overlaps(c.box, c.positions, relax_iterations);
+  return c;
+}
+
+Configuration random_packing(std::size_t n, double phi, std::uint64_t seed, int iterations) {
+  const double kPi = 3.14159265358979323846;
+  const double edge = std::cbrt(n * kPi / 6.0 / phi);
+  Configuration c;
+  c.box.length = {edge, edge, edge};
+  c.box.periodic = {true, true, true};
+  std::mt19937_64 rng(seed);
+  c.positions = uniform_points(rng, n, 0.0, edge, edge, 0.0, edge);
+  for (Vec3& v : c.positions) v = c.box.wrap(v);
+  remove_overlaps(c.box, c.positions, iterations);
+  return c;
+}
+
+namespace {
+
 void check(herr_t s, const char* what) {
   if (s < 0) throw std::runtime_error(std::string("test H5MD writer: ") + what);
 }

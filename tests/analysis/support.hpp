@@ -23,6 +23,22 @@ Configuration hcp(int nx, int ny, int nz);  // ideal c/a = sqrt(8/3), orthorhomb
 Configuration bcc(int n);                   // a = 2/sqrt(3), 8 neighbours at 1
 Configuration sc(int n);                    // a = 1
 
+// The lattice scaled by spacing (nearest-neighbour distance, box included) and stretched by
+// strain along x (x lengths times 1 + strain), then each point moved by a Gaussian of sd
+// noise per coordinate (deterministic in seed), wrapped into the box.
+Configuration distorted(Configuration c, double spacing, double strain, double noise,
+                        std::uint64_t seed);
+
+// Randomly oriented FCC grains in a periodic cubic box of edge L: n_grains random centres,
+// each point of a grain's lattice (spacing 1, random rotation) kept where that grain's centre
+// is the nearest (minimum image), then points closer than 0.85 to a kept one dropped and the
+// rest relaxed by steepest descent on harmonic overlaps for relax_iterations.
+Configuration polycrystal(double edge, int n_grains, std::uint64_t seed, int relax_iterations);
+
+// A disordered packing at filling fraction phi in a periodic cubic box holding n spheres:
+// uniform random points relaxed by steepest descent on harmonic overlaps.
+Configuration random_packing(std::size_t n, double phi, std::uint64_t seed, int iterations);
+
 // Rotation matrix from a uniformly random unit quaternion.
 std::array<std::array<double, 3>, 3> random_rotation(std::mt19937_64& rng);
 Vec3 rotate(const std::array<std::array<double, 3>, 3>& r, Vec3 v);

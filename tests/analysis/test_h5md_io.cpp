@@ -107,10 +107,30 @@ TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
   EXPECT_EQ(j["histograms"]["q6"].size(), 100u);
   EXPECT_EQ(j["histograms"]["q_edges"].size(), 101u);
   EXPECT_EQ(j["histograms"]["z"].size(), 17u);
-  for (const char* key : {"dense_local_phi", "plug_phi", "gas_phi", "cluster_fraction",
-                          "pc_crystalline_fraction", "liquid_local_phi", "solid_bond_threshold",
-                          "min_solid_bonds", "rc_d", "local_radius_d", "profile_bin_d"}) {
+  for (const char* key :
+       {"dense_local_phi", "plug_fraction", "density_contrast", "cluster_fraction",
+        "pc_crystalline_fraction", "liquid_local_phi", "solid_bond_threshold", "min_solid_bonds",
+        "rc_d", "solid_rc_d", "nucleus_size", "local_radius_d", "profile_bin_d"}) {
     EXPECT_TRUE(j["thresholds"].contains(key)) << key;
+  }
+  EXPECT_DOUBLE_EQ(j["thresholds"]["solid_rc_d"].get<double>(), 1.35);
+  // One entry per analysed frame in every time series, the plot scripts' keys included.
+  for (const char* key :
+       {"crystalline_fraction", "dense_crystalline_fraction", "largest_solid_cluster_fraction",
+        "plug_crystalline_fraction", "fcc_fraction", "hcp_fraction", "bcc_fraction", "ico_fraction",
+        "largest_solid_cluster"}) {
+    ASSERT_TRUE(j["time_series"].contains(key)) << key;
+    EXPECT_EQ(j["time_series"][key].size(), 4u) << key;
+  }
+  // The FCC plug (1344 of 1494) is FCC to a-CNA in its interior and one solid cluster, so
+  // the nucleus of 100 is there from the first frame.
+  EXPECT_GT(j["time_series"]["fcc_fraction"][0].get<double>(), 0.3);
+  EXPECT_GT(j["time_series"]["largest_solid_cluster"][0].get<int>(), 1000);
+  EXPECT_EQ(j["nucleation"]["size"], 100);
+  EXPECT_EQ(j["nucleation"]["frame"], 0);
+  EXPECT_DOUBLE_EQ(j["nucleation"]["time"].get<double>(), 0.0);
+  for (const char* key : {"fcc", "hcp", "bcc", "ico", "other"}) {
+    EXPECT_TRUE(j["structure"].contains(key)) << key;
   }
   // The FCC plug's q6 is the highest peak of the dense part.
   bool fcc_peak = false;

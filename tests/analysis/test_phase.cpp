@@ -35,13 +35,14 @@ FrameAnalysis analyse(const Box& box, const Positions& p) {
   AnalysisOptions o;
   const FrameAnalysis a = analyze_frame(box, p, o);
   std::printf(
-      "%-16s N=%zu dense=%.3f xtal(dense)=%.3f meanZdense=%.2f largest=%.3f spans=%d "
-      "profile[%.3f, %.3f] mean_phi_loc=%.3f -> %s\n",
-      a.phase.label.c_str(), p.size(), a.metrics.dense_fraction,
-      a.metrics.dense_crystalline_fraction, a.metrics.mean_z_dense,
-      a.evidence.largest_cluster_fraction, a.evidence.largest_cluster_spans_x,
-      a.evidence.profile_min, a.evidence.profile_max, a.metrics.mean_local_phi,
-      a.phase.reason.c_str());
+      "%-16s N=%zu dense=%.3f plug=%.3f phi_loc plug/rest=%.3f/%.3f xtal(plug)=%.3f "
+      "xtal(dense)=%.3f "
+      "largest=%.3f spans=%d profile[%.3f, %.3f] mean_phi_loc=%.3f\n  -> %s\n",
+      a.phase.label.c_str(), p.size(), a.metrics.dense_fraction, a.evidence.plug_fraction,
+      a.evidence.plug_local_phi, a.evidence.rest_local_phi, a.metrics.plug_crystalline_fraction,
+      a.metrics.dense_crystalline_fraction, a.evidence.largest_cluster_fraction,
+      a.evidence.largest_cluster_spans_x, a.evidence.profile_min, a.evidence.profile_max,
+      a.metrics.mean_local_phi, a.phase.reason.c_str());
   return a;
 }
 
@@ -59,6 +60,7 @@ TEST(Phase, FccSlabPlusDiluteGasIsPcGas) {
   const FrameAnalysis a = analyse(box, p);
   EXPECT_EQ(a.phase.label, "PC-gas");
   EXPECT_GT(a.metrics.dense_crystalline_fraction, 0.6);
+  EXPECT_GT(a.metrics.plug_crystalline_fraction, 0.9);
   EXPECT_NEAR(a.metrics.dense_fraction, 1344.0 / p.size(), 0.02);
   // Bulk FCC: q6 0.5745 and Z = 12 dominate the dense part.
   int bulk = 0;
@@ -98,6 +100,73 @@ TEST(Phase, UniformDenseFluidIsLiquid) {
   EXPECT_EQ(a.phase.label, "liquid");
 }
 
+// Uniform fluids across the liquid-gas line and above: a homogeneous state never has both a
+// plug and a gas, whatever its filling fraction.
+TEST(Phase, UniformFluidsAreHomogeneous) {
+  const Box box = test_box();
+  for (double phi : {0.10, 0.15, 0.20, 0.25, 0.30, 0.35}) {
+    const std::size_t n = static_cast<std::size_t>(phi * box.volume() / (3.14159265 / 6.0));
+    const Positions p = with_gas(box, {}, n, 0.0, box.length[0], 40 + int(100 * phi), 1.0);
+    std::printf("uniform fluid phi %.2f (placed %zu of %zu)\n", phi, p.size(), n);
+    const FrameAnalysis a = analyse(box, p);
+    EXPECT_TRUE(a.phase.label == "liquid" || a.phase.label == "homogeneous-gas") << phi;
+  }
+}
+
+// A plug that fills only part of the cross section reads low in the x profile (here about
+// 0.27 and 0.36, against the 0.30 the old profile rule asked for); the plug is a dense
+// cluster all the same.
+TEST(Phase, PlugNarrowerThanTheCrossSectionIsPcGas) {
+  const Box box = test_box();
+  for (int cells_y : {3, 4}) {
+    const Positions p =
+        with_gas(box, fcc_block(8, cells_y, 6, {0.2, 0.3, 0.8}), 150, 15.0, 37.0, 7 + cells_y);
+    const FrameAnalysis a = analyse(box, p);
+    EXPECT_EQ(a.phase.label, "PC-gas") << cells_y;
+    EXPECT_LT(a.evidence.profile_max, 0.40);
+    EXPECT_GT(a.metrics.plug_crystalline_fraction, 0.6);
+  }
+}
+
+// The state the profile rule called liquid: a plug of about a third of N in a gas whose
+// profile minimum sits just above 0.15.
+TEST(Phase, PlugInADenseGasIsCoexistence) {
+  const Box box = test_box(100.0);
+  const Positions plug = fcc_block(8, 7, 6, {0.2, 0.0, 0.8});
+  const Positions p = with_gas(box, plug, 3600, 11.5, 99.5, 8, 1.0);
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_GT(a.evidence.profile_min, 0.15);
+  EXPECT_NEAR(a.evidence.plug_fraction, 0.28, 0.05);
+  EXPECT_EQ(a.phase.label, "PC-gas");
+}
+
+// Loose and hot crystals (spacing 1.05 d; 1.07 d with 0.03 d noise) are crystalline plugs.
+TEST(Phase, LooseAndHotCrystalPlugsArePcGas) {
+  const Box box = test_box();
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (auto [spacing, noise] : {std::pair{1.05, 0.0}, {1.07, 0.03}}) {
+    Positions plug;
+    for (const Vec3& v : fcc_block(7, 6, 5, {0.0, 0.0, 0.0})) {
+      plug.push_back(Vec3{0.3, 0.3, 0.8} + spacing * v + noise * Vec3{g(rng), g(rng), g(rng)});
+    }
+    const Positions p = with_gas(box, plug, 150, 16.0, 37.0, 10);
+    const FrameAnalysis a = analyse(box, p);
+    EXPECT_EQ(a.phase.label, "PC-gas") << spacing;
+    EXPECT_GT(a.metrics.plug_crystalline_fraction, 0.6) << spacing;
+  }
+}
+
+// Nearly every particle in a plug that does not wrap around x and a thin gas: coexistence
+// (the smoke runs' PC-gas states have 90-94 % dense particles).
+TEST(Phase, BigPlugThinGasIsPcGas) {
+  const Box box = test_box();
+  const Positions p = with_gas(box, fcc_block(20, 7, 6, {0.2, 0.0, 0.8}), 40, 30.0, 39.0, 11);
+  const FrameAnalysis a = analyse(box, p);
+  EXPECT_EQ(a.phase.label, "PC-gas");
+  EXPECT_GT(a.evidence.plug_fraction, 0.9);
+}
+
 TEST(Phase, CrystalSpanningTheBoxIsCluster) {
   const double a = std::sqrt(2.0);
   const Box box = test_box(28 * a);
@@ -111,35 +180,40 @@ TEST(PhaseRules, EachThresholdDecides) {
   const PhaseThresholds t;  // defaults, as documented in analysis/README.md
   EXPECT_DOUBLE_EQ(t.dense_local_phi, 0.30);
   EXPECT_DOUBLE_EQ(t.local_radius_d, 1.8);
-  EXPECT_DOUBLE_EQ(t.plug_phi, 0.30);
-  EXPECT_DOUBLE_EQ(t.gas_phi, 0.15);
+  EXPECT_DOUBLE_EQ(t.plug_fraction, 0.10);
+  EXPECT_DOUBLE_EQ(t.density_contrast, 2.0);
   EXPECT_DOUBLE_EQ(t.cluster_fraction, 0.90);
   EXPECT_DOUBLE_EQ(t.pc_crystalline_fraction, 0.30);
   EXPECT_DOUBLE_EQ(t.liquid_local_phi, 0.18);
   EXPECT_DOUBLE_EQ(t.solid_bond_threshold, 0.7);
   EXPECT_EQ(t.min_solid_bonds, 7);
+  const AnalysisOptions o;
+  EXPECT_DOUBLE_EQ(o.rc_d, 1.01);
+  EXPECT_DOUBLE_EQ(o.solid_rc_d, 1.35);
+  EXPECT_EQ(o.nucleus_size, 100);
 
   PhaseEvidence e;
   e.largest_cluster_fraction = 0.90;
   e.largest_cluster_spans_x = true;
   EXPECT_EQ(classify_phase(e, t).label, "cluster");
   e.largest_cluster_spans_x = false;  // a big plug that does not wrap around x
-  e.profile_max = 0.30;
-  e.profile_min = 0.15;
-  e.dense_crystalline_fraction = 0.30;
+  e.plug_fraction = 0.10;
+  e.plug_local_phi = 0.50;
+  e.rest_local_phi = 0.25;
+  e.plug_crystalline_fraction = 0.30;
   EXPECT_EQ(classify_phase(e, t).label, "PC-gas");
-  e.dense_crystalline_fraction = 0.2999;
+  e.plug_crystalline_fraction = 0.2999;
   EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");
   e.largest_cluster_fraction = 0.8999;
   e.largest_cluster_spans_x = true;
   EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");
-  e.profile_min = 0.1501;
+  e.rest_local_phi = 0.2501;
   e.mean_local_phi = 0.18;
   EXPECT_EQ(classify_phase(e, t).label, "liquid");
   e.mean_local_phi = 0.1799;
   EXPECT_EQ(classify_phase(e, t).label, "homogeneous-gas");
-  e.profile_min = 0.0;
-  e.profile_max = 0.2999;
+  e.rest_local_phi = 0.0;
+  e.plug_fraction = 0.0999;
   EXPECT_EQ(classify_phase(e, t).label, "homogeneous-gas");
   EXPECT_NE(classify_phase(e, t).reason.find("0.1799"), std::string::npos);
 }
