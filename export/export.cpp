@@ -27,11 +27,13 @@ std::string format_of(const ExportRequest& q) {
     if (ends_with(q.output, ext)) from_name = "lammps";
   if (q.format.empty()) return from_name.empty() ? "xyz" : from_name;
   if (q.format != "xyz" && q.format != "lammps")
-    throw InputError("--format = '" + q.format + "' is not allowed: one of xyz (extended XYZ: ASE, OVITO), "
+    throw InputError("--format = '" + q.format +
+                     "' is not allowed: one of xyz (extended XYZ: ASE, OVITO), "
                      "lammps (LAMMPS dump: OVITO, VMD, MDAnalysis)");
   if (!from_name.empty() && from_name != q.format)
-    throw InputError("--format = '" + q.format + "' but the output " + q.output + " has the extension of " +
-                     from_name + ": give a matching name, or leave --format out");
+    throw InputError("--format = '" + q.format + "' but the output " + q.output +
+                     " has the extension of " + from_name +
+                     ": give a matching name, or leave --format out");
   return q.format;
 }
 
@@ -39,7 +41,8 @@ LengthUnit unit_of(const std::string& name, double diameter) {
   if (name == "d") return {"d", diameter};
   if (name == "m") return {"m", 1.0};
   if (name == "um") return {"um", 1e-6};
-  throw InputError("--length-unit = '" + name + "' is not allowed: one of d (particle diameters), m, um");
+  throw InputError("--length-unit = '" + name +
+                   "' is not allowed: one of d (particle diameters), m, um");
 }
 
 }  // namespace
@@ -49,28 +52,37 @@ ExportResult run_export(const ExportRequest& q) {
   r.format = format_of(q);
   if (q.stride < 1) throw InputError("--stride = 0 is not allowed: it must be >= 1");
   if (q.no_analysis && !q.analysis.empty())
-    throw InputError("--analysis = '" + q.analysis + "' and --no-analysis are both given: give one of the two");
+    throw InputError("--analysis = '" + q.analysis +
+                     "' and --no-analysis are both given: give one of the two");
 
   std::string traj = q.input;
   if (fs::is_directory(traj)) traj = (fs::path(traj) / "traj.h5").string();
-  if (!fs::exists(traj)) throw InputError("input " + q.input + ": no such file (TRAJ.h5 or a run directory holding traj.h5)");
+  if (!fs::exists(traj))
+    throw InputError("input " + q.input +
+                     ": no such file (TRAJ.h5 or a run directory holding traj.h5)");
   const fs::path beside = fs::path(traj).parent_path();
 
   // Bad options are refused before anything is read or written.
   const TrajectoryInput input(traj);
   const TrajectoryInfo& t = input.info();
   const LengthUnit unit = unit_of(q.length_unit, t.diameter);
-  const analysis::FrameRange range = analysis::parse_frame_range(q.frames.empty() ? "0:" : q.frames, t.n_frames);
+  const analysis::FrameRange range =
+      analysis::parse_frame_range(q.frames.empty() ? "0:" : q.frames, t.n_frames);
 
-  r.output = q.output.empty() ? (beside / (r.format == "xyz" ? "traj.xyz" : "traj.lammpstrj")).string() : q.output;
+  r.output = q.output.empty()
+                 ? (beside / (r.format == "xyz" ? "traj.xyz" : "traj.lammpstrj")).string()
+                 : q.output;
   if (fs::exists(r.output) && !q.force)
-    throw InputError("output " + r.output + " exists: give --force to overwrite it (nothing was written)");
-  if (fs::is_directory(r.output)) throw InputError("output " + r.output + " is a directory: give a file name");
+    throw InputError("output " + r.output +
+                     " exists: give --force to overwrite it (nothing was written)");
+  if (fs::is_directory(r.output))
+    throw InputError("output " + r.output + " is a directory: give a file name");
 
   std::optional<ParticleColumns> columns;
   if (!q.no_analysis) {
     if (!q.analysis.empty()) {
-      if (!fs::exists(q.analysis)) throw InputError("--analysis = '" + q.analysis + "': no such file");
+      if (!fs::exists(q.analysis))
+        throw InputError("--analysis = '" + q.analysis + "': no such file");
       columns = read_particle_columns(q.analysis, t);
       r.analysis = q.analysis;
     } else if (const fs::path a = beside / "analysis.h5"; fs::exists(a)) {
@@ -87,13 +99,17 @@ ExportResult run_export(const ExportRequest& q) {
   const std::string tmp = r.output + ".tmp";
   try {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("output " + r.output + ": cannot create " + tmp + " (check the directory is writable)");
+    if (!out)
+      throw InputError("output " + r.output + ": cannot create " + tmp +
+                       " (check the directory is writable)");
     r.first = range.first;
     for (std::size_t i = range.first; i <= range.last; i += q.stride) {
       const Frame f = input.frame(i);
       const ParticleColumns* c = columns ? &*columns : nullptr;
-      if (r.format == "xyz") write_extxyz_frame(out, t, f, c, unit);
-      else write_lammps_frame(out, t, f, c, unit, q.time_item);
+      if (r.format == "xyz")
+        write_extxyz_frame(out, t, f, c, unit);
+      else
+        write_lammps_frame(out, t, f, c, unit, q.time_item);
       r.last = i;
       ++r.frames;
     }

@@ -8,16 +8,16 @@
 namespace vdwgran::exporting {
 
 struct ExportRequest {
-  std::string input;        // TRAJ.h5 or a run directory holding traj.h5
-  std::string output;       // "" (traj.xyz / traj.lammpstrj beside the input) or a file
-  std::string format;       // "xyz" | "lammps"; "" from the output's extension, else xyz
-  std::string frames;       // FIRST:LAST as in `analyze`; "" means every frame
+  std::string input;   // TRAJ.h5 or a run directory holding traj.h5
+  std::string output;  // "" (traj.xyz / traj.lammpstrj beside the input) or a file
+  std::string format;  // "xyz" | "lammps"; "" from the output's extension, else xyz
+  std::string frames;  // FIRST:LAST as in `analyze`; "" means every frame
   std::size_t stride = 1;
   std::string length_unit = "d";  // "d" | "m" | "um"
-  std::string analysis;     // "" (analysis.h5 beside the input, when there) or a file
+  std::string analysis;           // "" (analysis.h5 beside the input, when there) or a file
   bool no_analysis = false;
-  bool force = false;       // overwrite an existing output
-  bool time_item = false;   // LAMMPS: ITEM: TIME in every frame
+  bool force = false;      // overwrite an existing output
+  bool time_item = false;  // LAMMPS: ITEM: TIME in every frame
 };
 
 struct ExportResult {
@@ -25,7 +25,7 @@ struct ExportResult {
   std::size_t frames = 0, first = 0, last = 0;
   std::string analysis;  // the analysis.h5 whose columns were written ("" if none)
   std::size_t analysed_frame = 0;
-  std::string note;      // why an analysis.h5 beside the input was not used, or ""
+  std::string note;  // why an analysis.h5 beside the input was not used, or ""
 };
 
 // Validates the request (InputError naming the option, the value and what is allowed), then

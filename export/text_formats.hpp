@@ -18,11 +18,11 @@ struct LengthUnit {
 
 // `columns` (may be null): q6, coordination, crystalline and cluster label, written only
 // when they belong to this frame.
-void write_extxyz_frame(std::ostream& out, const TrajectoryInfo& t, const Frame& f, const ParticleColumns* columns,
-                        const LengthUnit& unit);
+void write_extxyz_frame(std::ostream& out, const TrajectoryInfo& t, const Frame& f,
+                        const ParticleColumns* columns, const LengthUnit& unit);
 // `time_item`: an ITEM: TIME before ITEM: TIMESTEP, as LAMMPS writes with dump_modify time yes
 // (OVITO reads it; MDAnalysis 2.4 cannot).
-void write_lammps_frame(std::ostream& out, const TrajectoryInfo& t, const Frame& f, const ParticleColumns* columns,
-                        const LengthUnit& unit, bool time_item);
+void write_lammps_frame(std::ostream& out, const TrajectoryInfo& t, const Frame& f,
+                        const ParticleColumns* columns, const LengthUnit& unit, bool time_item);
 
 }  // namespace vdwgran::exporting

@@ -12,7 +12,9 @@
 namespace vdwgran::exporting {
 namespace {
 
-[[noreturn]] void fail(const std::string& file, const std::string& what) { throw InputError(file + ": " + what); }
+[[noreturn]] void fail(const std::string& file, const std::string& what) {
+  throw InputError(file + ": " + what);
+}
 
 bool exists(hid_t loc, const std::string& path) {
   std::string prefix;
@@ -47,7 +49,8 @@ std::vector<T> read_all(const std::string& file, hid_t loc, const std::string& p
   hsize_t n = 1;
   for (hsize_t k : d) n *= k;
   std::vector<T> out(n);
-  const herr_t status = n > 0 ? H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
+  const herr_t status =
+      n > 0 ? H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) : 0;
   H5Dclose(ds);
   if (status < 0) fail(file, "cannot read /" + path + " as numbers");
   if (dims) *dims = d;
@@ -55,7 +58,8 @@ std::vector<T> read_all(const std::string& file, hid_t loc, const std::string& p
 }
 
 std::optional<double> number_attribute(hid_t loc, const std::string& object, const char* name) {
-  if (!exists(loc, object) || H5Aexists_by_name(loc, object.c_str(), name, H5P_DEFAULT) <= 0) return std::nullopt;
+  if (!exists(loc, object) || H5Aexists_by_name(loc, object.c_str(), name, H5P_DEFAULT) <= 0)
+    return std::nullopt;
   hid_t a = H5Aopen_by_name(loc, object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT);
   hid_t space = H5Aget_space(a);
   const bool one = H5Sget_simple_extent_npoints(space) == 1;
@@ -68,7 +72,8 @@ std::optional<double> number_attribute(hid_t loc, const std::string& object, con
 // The strings of an attribute, fixed- or variable-length, scalar or array.
 std::vector<std::string> string_attribute(hid_t loc, const std::string& object, const char* name) {
   std::vector<std::string> out;
-  if (!exists(loc, object) || H5Aexists_by_name(loc, object.c_str(), name, H5P_DEFAULT) <= 0) return out;
+  if (!exists(loc, object) || H5Aexists_by_name(loc, object.c_str(), name, H5P_DEFAULT) <= 0)
+    return out;
   hid_t a = H5Aopen_by_name(loc, object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT);
   hid_t type = H5Aget_type(a), space = H5Aget_space(a);
   const std::size_t n = std::size_t(H5Sget_simple_extent_npoints(space));
@@ -85,7 +90,8 @@ std::vector<std::string> string_attribute(hid_t loc, const std::string& object, 
       H5Tset_size(mem, size);
       std::vector<char> raw(n * size, '\0');
       if (H5Aread(a, mem, raw.data()) >= 0)
-        for (std::size_t k = 0; k < n; ++k) out.emplace_back(raw.data() + k * size, strnlen(raw.data() + k * size, size));
+        for (std::size_t k = 0; k < n; ++k)
+          out.emplace_back(raw.data() + k * size, strnlen(raw.data() + k * size, size));
     }
     H5Tclose(mem);
   }
@@ -119,8 +125,10 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
   const hid_t f = h_->file;
   if (!exists(f, "h5md")) fail(path, "is not an H5MD file (no /h5md)");
 
-  const std::vector<double> edges = read_all<double>(path, f, "particles/all/box/edges", H5T_NATIVE_DOUBLE);
-  if (edges.size() != 3) fail(path, "/particles/all/box/edges is not [3] (a fixed rectangular box)");
+  const std::vector<double> edges =
+      read_all<double>(path, f, "particles/all/box/edges", H5T_NATIVE_DOUBLE);
+  if (edges.size() != 3)
+    fail(path, "/particles/all/box/edges is not [3] (a fixed rectangular box)");
   for (int k = 0; k < 3; ++k) t.box[k] = edges[k];
   const std::vector<std::string> boundary = string_attribute(f, "particles/all/box", "boundary");
   if (boundary.size() != 3) fail(path, "/particles/all/box has no boundary attribute of 3 strings");
@@ -128,12 +136,14 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
 
   for (const char* name : {"position", "velocity"}) {
     const std::string value = std::string("particles/all/") + name + "/value";
-    if (!exists(f, value)) fail(path, "has no /" + value + " (export needs positions and velocities)");
+    if (!exists(f, value))
+      fail(path, "has no /" + value + " (export needs positions and velocities)");
     hid_t ds = H5Dopen2(f, value.c_str(), H5P_DEFAULT);
     const std::vector<hsize_t> d = dims_of(ds);
     H5Dclose(ds);
     if (d.size() != 3 || d[2] != 3) fail(path, "/" + value + " is not [frames][N][3]");
-    if (std::string(name) == "position") t.n_frames = d[0], t.n_particles = d[1];
+    if (std::string(name) == "position")
+      t.n_frames = d[0], t.n_particles = d[1];
     else if (d[0] != t.n_frames || d[1] != t.n_particles)
       fail(path, "/" + value + " has another shape than the positions");
   }
@@ -144,10 +154,13 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
     fail(path, "/particles/all/position step or time has not one entry per frame");
 
   const std::string derived = "parameters/derived";
-  if (auto d = number_attribute(f, derived, "diameter")) t.diameter = *d;
+  if (auto d = number_attribute(f, derived, "diameter"))
+    t.diameter = *d;
   else if (exists(f, "particles/all/diameter"))
     t.diameter = read_all<double>(path, f, "particles/all/diameter", H5T_NATIVE_DOUBLE).at(0);
-  else fail(path, "has no particle diameter (/parameters/derived@diameter or /particles/all/diameter)");
+  else
+    fail(path,
+         "has no particle diameter (/parameters/derived@diameter or /particles/all/diameter)");
   const std::vector<std::string> hash = string_attribute(f, "parameters", "scene_hash");
   if (!hash.empty()) t.scene_hash = hash[0];
 
@@ -155,9 +168,12 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
   // rows of the bottom wall at the frames' steps; else the drive without its schedule.
   walls_.resize(t.n_frames);
   if (exists(f, "observables/wall_position/value")) {
-    const std::vector<double> v = read_all<double>(path, f, "observables/wall_position/value", H5T_NATIVE_DOUBLE);
-    const auto s = read_all<std::int64_t>(path, f, "observables/wall_position/step", H5T_NATIVE_INT64);
-    if (s != t.steps || v.size() != 2 * t.n_frames) fail(path, "/observables/wall_position is not at the frames' steps");
+    const std::vector<double> v =
+        read_all<double>(path, f, "observables/wall_position/value", H5T_NATIVE_DOUBLE);
+    const auto s =
+        read_all<std::int64_t>(path, f, "observables/wall_position/step", H5T_NATIVE_INT64);
+    if (s != t.steps || v.size() != 2 * t.n_frames)
+      fail(path, "/observables/wall_position is not at the frames' steps");
     for (std::size_t i = 0; i < t.n_frames; ++i) walls_[i] = {v[2 * i], v[2 * i + 1]};
     t.walls_source = "/observables/wall_position";
     return;
@@ -173,7 +189,8 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
   bool computed = false;
   for (std::size_t i = 0; i < t.n_frames; ++i) {
     double bottom = 0;
-    if (auto it = thermo.find(t.steps[i]); it != thermo.end()) bottom = it->second;
+    if (auto it = thermo.find(t.steps[i]); it != thermo.end())
+      bottom = it->second;
     else if (amplitude && frequency) {
       bottom = *amplitude * t.diameter * std::sin(2 * M_PI * *frequency * t.times[i]);
       computed = true;
@@ -183,8 +200,9 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
     }
     walls_[i] = {bottom, bottom + t.box[2]};
   }
-  t.walls_source = computed ? "drive.amplitude_d and frequency (an older file; a drive.schedule is not followed)"
-                            : "/observables/wall_z";
+  t.walls_source =
+      computed ? "drive.amplitude_d and frequency (an older file; a drive.schedule is not followed)"
+               : "/observables/wall_z";
 }
 
 TrajectoryInput::~TrajectoryInput() = default;
@@ -213,27 +231,30 @@ Frame TrajectoryInput::frame(std::size_t index) const {
 
 ParticleColumns read_particle_columns(const std::string& path, const TrajectoryInfo& trajectory) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "is not a readable HDF5 file (an analysis.h5 is expected)");
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    fail(path, "is not a readable HDF5 file (an analysis.h5 is expected)");
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) fail(path, "cannot be opened as HDF5");
   ParticleColumns c;
   try {
-    if (!exists(f, "last_frame")) fail(path, "has no /last_frame (not an analysis.h5 of vdwgran analyze)");
+    if (!exists(f, "last_frame"))
+      fail(path, "has no /last_frame (not an analysis.h5 of vdwgran analyze)");
     const auto n = number_attribute(f, ".", "N");
     if (n && std::size_t(*n) != trajectory.n_particles)
-      fail(path, "analyses N = " + std::to_string(long(*n)) + " particles, but " + trajectory.path + " has " +
-                     std::to_string(trajectory.n_particles));
+      fail(path, "analyses N = " + std::to_string(long(*n)) + " particles, but " + trajectory.path +
+                     " has " + std::to_string(trajectory.n_particles));
     const std::vector<std::string> hash = string_attribute(f, ".", "scene_hash");
-    if (!hash.empty() && !hash[0].empty() && !trajectory.scene_hash.empty() && hash[0] != trajectory.scene_hash)
-      fail(path, "is the analysis of scene " + hash[0] + ", but " + trajectory.path + " holds scene " +
-                     trajectory.scene_hash);
+    if (!hash.empty() && !hash[0].empty() && !trajectory.scene_hash.empty() &&
+        hash[0] != trajectory.scene_hash)
+      fail(path, "is the analysis of scene " + hash[0] + ", but " + trajectory.path +
+                     " holds scene " + trajectory.scene_hash);
     const auto index = number_attribute(f, "last_frame", "index");
     const auto step = number_attribute(f, "last_frame", "step");
     if (!index || !step) fail(path, "/last_frame has no index or step attribute");
     c.frame = std::size_t(*index), c.step = std::int64_t(*step);
     if (c.frame >= trajectory.n_frames || trajectory.steps[c.frame] != c.step)
-      fail(path, "/last_frame is frame " + std::to_string(c.frame) + " at step " + std::to_string(c.step) + ", which " +
-                     trajectory.path + " does not have");
+      fail(path, "/last_frame is frame " + std::to_string(c.frame) + " at step " +
+                     std::to_string(c.step) + ", which " + trajectory.path + " does not have");
     c.q6 = read_all<double>(path, f, "last_frame/q6", H5T_NATIVE_DOUBLE);
     c.coordination = read_all<int>(path, f, "last_frame/z", H5T_NATIVE_INT);
     c.crystalline = read_all<int>(path, f, "last_frame/crystalline", H5T_NATIVE_INT);

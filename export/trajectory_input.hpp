@@ -28,7 +28,7 @@ struct Frame {
   std::size_t index = 0;
   std::int64_t step = 0;
   double time = 0;
-  double wall_bottom = 0, wall_top = 0;  // m
+  double wall_bottom = 0, wall_top = 0;    // m
   std::vector<double> position, velocity;  // x0 y0 z0 x1 ...
 };
 

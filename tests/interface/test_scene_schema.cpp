@@ -21,7 +21,8 @@ std::set<std::string> written_keys(const Scene& s) {
   std::istringstream in(s.to_toml());
   std::string line, section;
   while (std::getline(in, line)) {
-    if (line.size() > 2 && line.front() == '[' && line.back() == ']') section = line.substr(1, line.size() - 2);
+    if (line.size() > 2 && line.front() == '[' && line.back() == ']')
+      section = line.substr(1, line.size() - 2);
     const auto eq = line.find(" = ");
     if (eq != std::string::npos && line[0] != '#') keys.insert(section + "." + line.substr(0, eq));
   }
@@ -47,20 +48,25 @@ TEST(SceneSchema, TableHasExactlyTheKeysTheParserWrites) {
   std::set<std::string> table;
   for (const SceneKey& k : scene_keys()) table.insert(k.name);
   std::set<std::string> written = written_keys(parse_scene_text("", "defaults"));
-  for (const std::string& k : written) EXPECT_TRUE(table.count(k)) << k << " is written to scene.toml but missing from the table";
-  const std::set<std::string> with_count = written_keys(parse_scene_text("[particles]\ncount = 100\n", "count"));
+  for (const std::string& k : written)
+    EXPECT_TRUE(table.count(k)) << k << " is written to scene.toml but missing from the table";
+  const std::set<std::string> with_count =
+      written_keys(parse_scene_text("[particles]\ncount = 100\n", "count"));
   written.insert(with_count.begin(), with_count.end());
-  for (const std::string& k : table) EXPECT_TRUE(written.count(k)) << k << " is in the table but the parser does not write it";
+  for (const std::string& k : table)
+    EXPECT_TRUE(written.count(k)) << k << " is in the table but the parser does not write it";
 }
 
 TEST(SceneSchema, EveryKeyOfTheTableIsAcceptedAndAnOtherIsNot) {
   for (const SceneKey& k : scene_keys()) {
     if (k.fallback == "-") continue;  // particles.count: tested with a value below
-    const std::string text = "[" + section_of(k.name) + "]\n" + key_of(k.name) + " = " + k.fallback + "\n";
+    const std::string text =
+        "[" + section_of(k.name) + "]\n" + key_of(k.name) + " = " + k.fallback + "\n";
     EXPECT_EQ(parse_error(text), "") << k.name << " = " << k.fallback;
   }
   EXPECT_EQ(parse_error("[particles]\ncount = 100\n"), "");
-  EXPECT_NE(parse_error("[run]\nnot_a_key = 1\n").find("unknown key run.not_a_key"), std::string::npos);
+  EXPECT_NE(parse_error("[run]\nnot_a_key = 1\n").find("unknown key run.not_a_key"),
+            std::string::npos);
 }
 
 // The default column is what an empty scene resolves to, key by key.
@@ -68,7 +74,8 @@ TEST(SceneSchema, DefaultsAreTheParsersDefaults) {
   const Scene d = parse_scene_text("", "defaults");
   for (const SceneKey& k : scene_keys()) {
     if (k.fallback == "-") continue;
-    const std::string text = "[" + section_of(k.name) + "]\n" + key_of(k.name) + " = " + k.fallback + "\n";
+    const std::string text =
+        "[" + section_of(k.name) + "]\n" + key_of(k.name) + " = " + k.fallback + "\n";
     EXPECT_EQ(parse_scene_text(text, "one key").hash(), d.hash()) << k.name << " = " << k.fallback;
   }
 }
@@ -79,21 +86,24 @@ TEST(SceneSchema, DefaultsAreTheParsersDefaults) {
 TEST(SceneSchema, FixedBoundsAreTheParsersBounds) {
   int probed = 0;
   for (const SceneKey& k : scene_keys()) {
-    const bool numeric = k.type == "number" || k.type == "integer" || k.type == "number or string" ||
-                         k.type == "[Lx, Ly, Lz] numbers";
+    const bool numeric = k.type == "number" || k.type == "integer" ||
+                         k.type == "number or string" || k.type == "[Lx, Ly, Lz] numbers";
     if (!numeric) continue;
     const bool integer = k.type == "integer";
     auto scene_with = [&](double v) {
       std::string value = integer ? std::to_string(static_cast<long long>(v)) : number_text(v);
-      if (k.name == "box.size_d") value = "[160.0, 20.0, " + value + "]";  // the bound of each side, on Lz
+      if (k.name == "box.size_d")
+        value = "[160.0, 20.0, " + value + "]";  // the bound of each side, on Lz
       std::string text = "[" + section_of(k.name) + "]\n" + key_of(k.name) + " = " + value + "\n";
       if (k.name == "particles.count") text = "[particles]\ncount = " + value + "\n";
       return text;
     };
-    const std::string out_of_range = k.name == "box.size_d" ? "box.size_d[2] (Lz) =" : k.name + " =";
+    const std::string out_of_range =
+        k.name == "box.size_d" ? "box.size_d[2] (Lz) =" : k.name + " =";
     auto refused_as_out_of_range = [&](double v) {
       const std::string e = parse_error(scene_with(v));
-      return e.find(out_of_range) != std::string::npos && e.find("out of range") != std::string::npos;
+      return e.find(out_of_range) != std::string::npos &&
+             e.find("out of range") != std::string::npos;
     };
     for (int side = 0; side < 2; ++side) {
       const double bound = side == 0 ? k.lo : k.hi;
@@ -103,12 +113,14 @@ TEST(SceneSchema, FixedBoundsAreTheParsersBounds) {
       const double step = integer ? 1.0 : (bound == 0 ? 1e-300 : std::fabs(bound) * 1e-9);
       const double beyond = side == 0 ? bound - step : bound + step;
       if (!(integer && k.name == "run.seed" && side == 1)) {  // 9.2e18 + 1 is not a long
-        EXPECT_TRUE(refused_as_out_of_range(beyond)) << k.name << " = " << number_text(beyond) << ": " << k.allowed;
+        EXPECT_TRUE(refused_as_out_of_range(beyond))
+            << k.name << " = " << number_text(beyond) << ": " << k.allowed;
       }
-      if (k.name == "box.size_d" && side == 0) continue;  // Lz must also be > 1: the bound 0 is never reached
+      if (k.name == "box.size_d" && side == 0)
+        continue;  // Lz must also be > 1: the bound 0 is never reached
       EXPECT_EQ(refused_as_out_of_range(bound), !closed)
-          << k.name << " = " << number_text(bound) << " (" << (closed ? "closed" : "open") << "): " << k.allowed
-          << "\n  parser: " << parse_error(scene_with(bound));
+          << k.name << " = " << number_text(bound) << " (" << (closed ? "closed" : "open")
+          << "): " << k.allowed << "\n  parser: " << parse_error(scene_with(bound));
       ++probed;
     }
   }
@@ -120,7 +132,8 @@ TEST(SceneSchema, MarkdownHasOneRowPerKey) {
   std::size_t rows = 0;
   for (char c : md) rows += c == '\n';
   EXPECT_EQ(rows, scene_keys().size() + 2);
-  EXPECT_NE(md.find("| `vdw.shift_scale` | number or string | - | 312500.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `vdw.shift_scale` | number or string | - | 312500.0 |"), std::string::npos)
+      << md;
 }
 
 }  // namespace
