@@ -84,6 +84,7 @@ std::string suggest_option(const CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  vdwgran::hold_stop_signals();  // until the command takes them (run) or lets them kill (others)
   CLI::App app{"vdwgran: granular gas with van der Waals attraction between vibrating walls (Bai & Mazza)"};
   app.require_subcommand(0, 1);
   bool version = false;
@@ -96,6 +97,8 @@ int main(int argc, char** argv) {
 #ifdef VDWGRAN_HAVE_EXPORT
   vdwgran::add_export_command(app);
 #endif
+  for (CLI::App* command : app.get_subcommands({}))
+    if (command->get_name() != "run") command->preparse_callback([](std::size_t) { vdwgran::release_stop_signals(); });
   try {
     app.parse(argc, argv);
     if (version) {

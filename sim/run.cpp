@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include <pthread.h>
 #include <pwd.h>
 #include <unistd.h>
 
@@ -324,6 +325,20 @@ RunSummary run_in_directory(const Scene& scene, const RunOptions& options) {
   return run.run();
 }
 
+namespace {
+void mask_stop_signals(int how) {
+  sigset_t stops;
+  sigemptyset(&stops);
+  sigaddset(&stops, SIGINT);
+  sigaddset(&stops, SIGTERM);
+  pthread_sigmask(how, &stops, nullptr);
+}
+}  // namespace
+
+void hold_stop_signals() { mask_stop_signals(SIG_BLOCK); }
+
+void release_stop_signals() { mask_stop_signals(SIG_UNBLOCK); }
+
 void install_stop_handlers() {
   struct sigaction action {};
   action.sa_handler = on_stop_signal;
@@ -331,6 +346,7 @@ void install_stop_handlers() {
   action.sa_flags = SA_RESTART;  // file writes in progress resume; the loop polls the flag
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  release_stop_signals();
 }
 
 int pending_stop_signal() { return int(g_stop_signal); }

@@ -51,7 +51,14 @@ struct RunInterrupted : std::runtime_error {
 
 RunSummary run_in_directory(const Scene& scene, const RunOptions& options);
 
-// SIGINT and SIGTERM set a flag (nothing else: async-signal-safe) that runs poll every step.
+// SIGINT and SIGTERM held back (blocked, kept pending) from the first line of main until the
+// command knows what to do with them: a stop that comes while a run is still being set up
+// then checkpoints it like one that comes later, instead of killing it half-made.
+void hold_stop_signals();
+// Back to their default action (a command that does not checkpoint: info, analyze, export).
+void release_stop_signals();
+// SIGINT and SIGTERM set a flag (nothing else: async-signal-safe) that runs poll every step;
+// then the held signals are released (one that came meanwhile sets the flag at once).
 void install_stop_handlers();
 // The signal caught since the handlers were installed, 0 if none.
 int pending_stop_signal();
