@@ -11,23 +11,25 @@ void add_export_command(CLI::App& app) {
   auto q = std::make_shared<exporting::ExportRequest>();
   auto quiet = std::make_shared<bool>(false);
   CLI::App* sub = app.add_subcommand("export",
-                                     "Frames of a trajectory as extended XYZ (ASE, OVITO) or "
-                                     "LAMMPS dump (OVITO, VMD, MDAnalysis), with radius, "
+                                     "Frames of a trajectory as extended XYZ (ASE, OVITO), "
+                                     "LAMMPS dump (OVITO, VMD, MDAnalysis) or an XDMF sidecar "
+                                     "pointing into traj.h5 (ParaView), with radius, "
                                      "velocities, time, step, the walls, and q6 / coordination / "
                                      "crystalline / cluster from an analysis.h5");
   sub->add_option("input", q->input, "TRAJ.h5 or a run directory holding traj.h5")->required();
   sub->add_option("-o,--output", q->output,
-                  "output file (default: traj.xyz or traj.lammpstrj beside the input)");
+                  "output file (default: traj.xyz, traj.lammpstrj or traj.xdmf beside the input)");
   sub->add_option(
       "--format", q->format,
-      "xyz (extended XYZ) or lammps (LAMMPS dump); default: from the output's extension, else xyz");
+      "xyz (extended XYZ), lammps (LAMMPS dump) or xdmf (XDMF sidecar naming the datasets of "
+      "traj.h5, for ParaView); default: from the output's extension, else xyz");
   sub->add_option("--frames", q->frames,
                   "FIRST:LAST inclusive frame indices, negative from the end, as in analyze "
                   "(default: every frame)");
   sub->add_option("--stride", q->stride, "every n-th frame of the range")->default_val(1);
   sub->add_option("--length-unit", q->length_unit,
-                  "d (particle diameters), m or um; velocities per second")
-      ->default_val("d");
+                  "d (particle diameters, the default), m or um; velocities per second "
+                  "(xdmf: m only, the units of traj.h5)");
   sub->add_option(
       "--analysis", q->analysis,
       "analysis.h5 whose /last_frame columns are written with the frame they belong to "

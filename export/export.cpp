@@ -7,6 +7,7 @@
 #include "analysis/analyze.hpp"
 #include "export/text_formats.hpp"
 #include "export/trajectory_input.hpp"
+#include "export/xdmf_format.hpp"
 #include "sim/error.hpp"
 #include "sim/files.hpp"
 
@@ -25,11 +26,14 @@ std::string format_of(const ExportRequest& q) {
     if (ends_with(q.output, ext)) from_name = "xyz";
   for (const char* ext : {".lammpstrj", ".dump", ".lammps"})
     if (ends_with(q.output, ext)) from_name = "lammps";
+  for (const char* ext : {".xdmf", ".xmf"})
+    if (ends_with(q.output, ext)) from_name = "xdmf";
   if (q.format.empty()) return from_name.empty() ? "xyz" : from_name;
-  if (q.format != "xyz" && q.format != "lammps")
+  if (q.format != "xyz" && q.format != "lammps" && q.format != "xdmf")
     throw InputError("--format = '" + q.format +
                      "' is not allowed: one of xyz (extended XYZ: ASE, OVITO), "
-                     "lammps (LAMMPS dump: OVITO, VMD, MDAnalysis)");
+                     "lammps (LAMMPS dump: OVITO, VMD, MDAnalysis), "
+                     "xdmf (XDMF sidecar pointing into traj.h5: ParaView)");
   if (!from_name.empty() && from_name != q.format)
     throw InputError("--format = '" + q.format + "' but the output " + q.output +
                      " has the extension of " + from_name +
@@ -38,7 +42,7 @@ std::string format_of(const ExportRequest& q) {
 }
 
 LengthUnit unit_of(const std::string& name, double diameter) {
-  if (name == "d") return {"d", diameter};
+  if (name == "d" || name.empty()) return {"d", diameter};
   if (name == "m") return {"m", 1.0};
   if (name == "um") return {"um", 1e-6};
   throw InputError("--length-unit = '" + name +
@@ -66,12 +70,20 @@ ExportResult run_export(const ExportRequest& q) {
   const TrajectoryInput input(traj);
   const TrajectoryInfo& t = input.info();
   const LengthUnit unit = unit_of(q.length_unit, t.diameter);
+  if (r.format == "xdmf" && !q.length_unit.empty() && q.length_unit != "m")
+    throw InputError("--length-unit = '" + q.length_unit +
+                     "' is not allowed with --format xdmf: the sidecar points at traj.h5's own "
+                     "data, in m (give m, or leave --length-unit out)");
+  if (r.format == "xdmf" && q.time_item)
+    throw InputError("--time-item is not allowed with --format xdmf: it is for lammps");
   const analysis::FrameRange range =
       analysis::parse_frame_range(q.frames.empty() ? "0:" : q.frames, t.n_frames);
 
-  r.output = q.output.empty()
-                 ? (beside / (r.format == "xyz" ? "traj.xyz" : "traj.lammpstrj")).string()
-                 : q.output;
+  r.output = q.output.empty() ? (beside / (r.format == "xyz"    ? "traj.xyz"
+                                           : r.format == "xdmf" ? "traj.xdmf"
+                                                                : "traj.lammpstrj"))
+                                    .string()
+                              : q.output;
   if (fs::exists(r.output) && !q.force)
     throw InputError("output " + r.output +
                      " exists: give --force to overwrite it (nothing was written)");
@@ -103,7 +115,28 @@ ExportResult run_export(const ExportRequest& q) {
       throw InputError("output " + r.output + ": cannot create " + tmp +
                        " (check the directory is writable)");
     r.first = range.first;
-    for (std::size_t i = range.first; i <= range.last; i += q.stride) {
+    if (r.format == "xdmf") {
+      // The sidecar names the HDF5 files by paths relative to itself (OUTPUT.tmp is in the
+      // same directory as OUTPUT).
+      const fs::path dir = fs::absolute(fs::path(r.output)).parent_path();
+      const auto relative_name = [&dir](const std::string& file) {
+        return fs::absolute(file)
+            .lexically_normal()
+            .lexically_relative(dir.lexically_normal())
+            .generic_string();
+      };
+      XdmfSources src;
+      src.traj_file = traj, src.traj_ref = relative_name(traj);
+      if (columns) {
+        src.analysis_file = r.analysis, src.analysis_ref = relative_name(r.analysis);
+        src.analysed_frame = columns->frame;
+      }
+      std::vector<std::size_t> frames;
+      for (std::size_t i = range.first; i <= range.last; i += q.stride) frames.push_back(i);
+      write_xdmf(out, t, frames, src);
+      r.frames = frames.size(), r.last = frames.back();
+    }
+    for (std::size_t i = range.first; r.format != "xdmf" && i <= range.last; i += q.stride) {
       const Frame f = input.frame(i);
       const ParticleColumns* c = columns ? &*columns : nullptr;
       if (r.format == "xyz")

@@ -1,6 +1,7 @@
 // The `vdwgran export` use case: frames of a vdwgran trajectory as extended XYZ or LAMMPS dump,
-// with the per-particle results of an analysis.h5 beside it. The command-line layer
-// (app/export_command.cpp) only fills an ExportRequest.
+// or an XDMF sidecar pointing into traj.h5 (ParaView), with the per-particle results of an
+// analysis.h5 beside it. The command-line layer (app/export_command.cpp) only fills an
+// ExportRequest.
 #pragma once
 #include <cstddef>
 #include <string>
@@ -9,12 +10,12 @@ namespace vdwgran::exporting {
 
 struct ExportRequest {
   std::string input;   // TRAJ.h5 or a run directory holding traj.h5
-  std::string output;  // "" (traj.xyz / traj.lammpstrj beside the input) or a file
-  std::string format;  // "xyz" | "lammps"; "" from the output's extension, else xyz
+  std::string output;  // "" (traj.xyz / traj.lammpstrj / traj.xdmf beside the input) or a file
+  std::string format;  // "xyz" | "lammps" | "xdmf"; "" from the output's extension, else xyz
   std::string frames;  // FIRST:LAST as in `analyze`; "" means every frame
   std::size_t stride = 1;
-  std::string length_unit = "d";  // "d" | "m" | "um"
-  std::string analysis;           // "" (analysis.h5 beside the input, when there) or a file
+  std::string length_unit;  // "d" | "m" | "um"; "" is d (xdmf: only m, the file's own)
+  std::string analysis;     // "" (analysis.h5 beside the input, when there) or a file
   bool no_analysis = false;
   bool force = false;      // overwrite an existing output
   bool time_item = false;  // LAMMPS: ITEM: TIME in every frame

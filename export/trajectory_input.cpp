@@ -271,3 +271,43 @@ ParticleColumns read_particle_columns(const std::string& path, const TrajectoryI
 }
 
 }  // namespace vdwgran::exporting
+
+namespace vdwgran::exporting {
+
+std::optional<DatasetShape> dataset_shape(const std::string& file, const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (H5Fis_hdf5(file.c_str()) <= 0) return std::nullopt;
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+#if H5_VERSION_GE(1, 10, 7)
+  H5Pset_file_locking(fapl, 0, 1);
+#endif
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl);
+  H5Pclose(fapl);
+  if (f < 0) return std::nullopt;
+  std::optional<DatasetShape> out;
+  const std::string rel = path.empty() || path[0] != '/' ? path : path.substr(1);
+  if (exists(f, rel)) {
+    hid_t ds = H5Dopen2(f, rel.c_str(), H5P_DEFAULT);
+    if (ds >= 0) {
+      hid_t type = H5Dget_type(ds);
+      const H5T_class_t cls = H5Tget_class(type);
+      const std::size_t size = H5Tget_size(type);
+      DatasetShape s;
+      for (hsize_t d : dims_of(ds)) s.dims.push_back(std::size_t(d));
+      s.precision = size;
+      if (cls == H5T_FLOAT) {
+        s.number_type = "Float";
+      } else if (cls == H5T_INTEGER) {
+        const bool is_signed = H5Tget_sign(type) == H5T_SGN_2;
+        s.number_type = size == 1 ? (is_signed ? "Char" : "UChar") : (is_signed ? "Int" : "UInt");
+      }
+      if (!s.number_type.empty()) out = s;
+      H5Tclose(type);
+      H5Dclose(ds);
+    }
+  }
+  H5Fclose(f);
+  return out;
+}
+
+}  // namespace vdwgran::exporting

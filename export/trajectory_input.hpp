@@ -62,3 +62,17 @@ struct ParticleColumns {
 ParticleColumns read_particle_columns(const std::string& path, const TrajectoryInfo& trajectory);
 
 }  // namespace vdwgran::exporting
+
+namespace vdwgran::exporting {
+
+// What a dataset is, for a file that names it without reading it (the XDMF sidecar): its
+// dimensions and its numbers as XDMF spells them (NumberType Float | Int | UInt | Char |
+// UChar, Precision in bytes). nullopt when FILE has no such dataset or it is not numeric.
+struct DatasetShape {
+  std::vector<std::size_t> dims;
+  std::string number_type;
+  std::size_t precision = 0;
+};
+std::optional<DatasetShape> dataset_shape(const std::string& file, const std::string& path);
+
+}  // namespace vdwgran::exporting

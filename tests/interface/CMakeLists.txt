@@ -25,3 +25,10 @@ foreach(reader ase mdanalysis)
                    ${CMAKE_CURRENT_BINARY_DIR}/scratch/export_${reader} ${reader})
   set_tests_properties(interface.export_${reader} PROPERTIES LABELS "unit" TIMEOUT 300 SKIP_RETURN_CODE 77)
 endforeach()
+
+# The XDMF sidecar for ParaView: parsed with xml.etree and every HDF5 path it names resolved
+# with h5py (ParaView itself is not needed: docs/INTERFACE.md says how it was checked once).
+add_test(NAME interface.export_xdmf
+         COMMAND ${INTERFACE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_export.py $<TARGET_FILE:vdwgran>
+                 ${CMAKE_CURRENT_BINARY_DIR}/scratch/export_xdmf xdmf)
+set_tests_properties(interface.export_xdmf PROPERTIES LABELS "unit" TIMEOUT 300)

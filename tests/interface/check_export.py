@@ -8,8 +8,15 @@
                                               option errors, --force and the temporary name
   check_export.py VDWGRAN SCRATCH mdanalysis  MDAnalysis reads the LAMMPS dump: positions,
                                               velocities, box and steps of every frame
+  check_export.py VDWGRAN SCRATCH xdmf        the XDMF sidecar (ParaView): parsed with
+                                              xml.etree, every HDF5 path it names resolved
+                                              with h5py relative to the .xdmf, dimensions,
+                                              number types, hyperslab start/stride/count and
+                                              times against the datasets; no data copied;
+                                              frame selection, option errors, --force
 Exits 77 (skipped, with the reason) when the Python package is missing.
 """
+import xml.etree.ElementTree as ET
 import subprocess
 import sys
 from pathlib import Path
@@ -168,6 +175,126 @@ def check_mdanalysis(exe, scratch):
     return report(f"MDAnalysis {mda.__version__} reads {len(u.trajectory)} frames of the LAMMPS dump")
 
 
+def resolve(xdmf, item, where):
+    """The h5py dataset an HDF DataItem names (FILE:/path, FILE relative to the .xdmf)."""
+    text = item.text.strip()
+    file, _, path = text.partition(":")
+    check(not Path(file).is_absolute(), f"{where}: {text} is not relative to the .xdmf")
+    h5 = xdmf.parent / file
+    if not check(h5.exists(), f"{where}: {text}: no file {h5}"):
+        return None
+    f = h5py.File(h5, "r")
+    if not check(path in f and isinstance(f[path], h5py.Dataset), f"{where}: {text}: no dataset"):
+        return None
+    ds = f[path]
+    dims = tuple(int(x) for x in item.get("Dimensions").split())
+    check(dims == ds.shape, f"{where}: {text}: Dimensions {dims}, the dataset is {ds.shape}")
+    kind = {"f": "Float", "i": "Int", "u": "UInt"}[ds.dtype.kind]
+    if ds.dtype.itemsize == 1:
+        kind = {"Int": "Char", "UInt": "UChar"}[kind]
+    check(item.get("NumberType") == kind and int(item.get("Precision")) == ds.dtype.itemsize,
+          f"{where}: {text}: NumberType {item.get('NumberType')} Precision {item.get('Precision')}, "
+          f"the dataset is {ds.dtype}")
+    return ds
+
+
+def slab_of(xdmf, parent, where):
+    """The (start, stride, count) and dataset of a HyperSlab DataItem under parent."""
+    slab = parent.find("DataItem")
+    if not check(slab is not None and slab.get("ItemType") == "HyperSlab", f"{where}: no HyperSlab DataItem"):
+        return None, None
+    sel, data = slab.findall("DataItem")
+    check(sel.get("Format") == "XML" and sel.get("Dimensions") == "3 3", f"{where}: the selection is not 3 x 3 XML")
+    start, stride, count = np.array(sel.text.split(), dtype=int).reshape(3, 3)
+    ds = resolve(xdmf, data, where)
+    check(np.prod([int(x) for x in slab.get("Dimensions").split()]) == np.prod(count),
+          f"{where}: HyperSlab Dimensions {slab.get('Dimensions')} is not the count {count}")
+    return (tuple(start), tuple(stride), tuple(count)), ds
+
+
+def check_xdmf(exe, scratch):
+    rd = make_run(exe, scratch)
+    ref = reference(rd)
+    n_frames, n = ref["pos"].shape[:2]
+
+    def read(xdmf, frames, analysed):
+        root = ET.parse(xdmf).getroot()
+        check(root.tag == "Xdmf" and root.get("Version") in ("2.0", "3.0"), f"{xdmf}: root {root.tag} {root.attrib}")
+        series = root.find("Domain/Grid")
+        check(series.get("GridType") == "Collection" and series.get("CollectionType") == "Temporal",
+              f"{xdmf}: the top Grid is not a Temporal Collection")
+        grids = series.findall("Grid")
+        check(len(grids) == len(frames), f"{xdmf}: {len(grids)} grids, {len(frames)} frames expected")
+        for i, g in zip(frames, grids):
+            where = f"{xdmf.name} grid of frame {i}"
+            check(float(g.find("Time").get("Value")) == ref["time"][i],
+                  f"{where}: Time {g.find('Time').get('Value')} is not position/time {ref['time'][i]!r}")
+            topo = g.find("Topology")
+            check(topo.get("TopologyType") == "Polyvertex" and int(topo.get("NumberOfElements")) == n,
+                  f"{where}: Topology {topo.attrib}")
+            geo = g.find("Geometry")
+            check(geo.get("GeometryType") == "XYZ", f"{where}: GeometryType {geo.get('GeometryType')}")
+            for name, parent, key in (("position", geo, "pos"),
+                                      ("velocity", g.find("Attribute[@Name='velocity']"), "vel")):
+                if not check(parent is not None, f"{where}: no {name}"):
+                    continue
+                sel, ds = slab_of(xdmf, parent, f"{where} {name}")
+                check(ds is not None and ds.name == f"/particles/all/{name}/value", f"{where}: {name} names {ds and ds.name}")
+                check(sel == ((i, 0, 0), (1, 1, 1), (1, n, 3)), f"{where}: {name} selects {sel}")
+                if ds is not None and sel is not None:
+                    (s0, _, _), _, (c0, c1, c2) = sel
+                    check(np.array_equal(ds[s0:s0 + c0, :c1, :c2][0], ref[key][i]), f"{where}: {name} slab is not frame {i}")
+            att = {a.get("Name"): a for a in g.findall("Attribute")}
+            check(att["velocity"].get("AttributeType") == "Vector", f"{where}: velocity is not a Vector")
+            fn = att["radius"].find("DataItem")
+            check(fn.get("ItemType") == "Function" and fn.get("Function").replace(" ", "") == "$0/2",
+                  f"{where}: radius is not $0 / 2 of the diameter")
+            diam = resolve(xdmf, fn.find("DataItem"), f"{where} radius")
+            check(diam is not None and np.allclose(diam[()] / 2, ref["d"] / 2, rtol=1e-12), f"{where}: radius")
+            names = {"q6": "/last_frame/q6", "coordination": "/last_frame/z",
+                     "crystalline": "/last_frame/crystalline", "cluster": "/last_frame/cluster_label"}
+            here = analysed is not None and i == ref["analysed"]
+            for name, path in names.items():
+                if not check((name in att) == here, f"{where}: {name} {'missing' if here else 'present'}"):
+                    continue
+                if here:
+                    ds = resolve(xdmf, att[name].find("DataItem"), f"{where} {name}")
+                    check(ds is not None and ds.name == path and Path(ds.file.filename).resolve() == Path(analysed).resolve(),
+                          f"{where}: {name} is not {analysed}:{path}")
+            check(set(att) <= {"velocity", "radius", *names}, f"{where}: attributes {sorted(att)}")
+        return len(grids)
+
+    out = rd / "traj.xdmf"
+    out.unlink(missing_ok=True)
+    vdwgran(exe, "export", rd, "--format", "xdmf", "-q")
+    check(out.exists(), f"export --format xdmf wrote no {out}")
+    read(out, range(n_frames), rd / "analysis.h5")
+    check(out.stat().st_size < 20000 + 3000 * n_frames, f"{out}: {out.stat().st_size} bytes (data copied?)")
+    # Another directory: the paths are relative to the .xdmf; the extension picks the format.
+    other = scratch / "elsewhere" / "sel.xmf"
+    other.parent.mkdir(exist_ok=True)
+    vdwgran(exe, "export", rd / "traj.h5", "-o", other, "--frames", "-2:", "--force", "-q")
+    read(other, range(n_frames)[-2:], rd / "analysis.h5")
+    check("../run/traj.h5:" in other.read_text(), f"{other}: traj.h5 is not named relative to it")
+    vdwgran(exe, "export", rd, "-o", scratch / "plain.xdmf", "--no-analysis", "--stride", "2", "--force", "-q")
+    read(scratch / "plain.xdmf", range(0, n_frames, 2), None)
+    for args, words in ((["--length-unit", "d"], ["--length-unit", "d", "xdmf", "m"]),
+                        (["--time-item"], ["--time-item", "xdmf", "lammps"]),
+                        (["--format", "vtk"], ["--format", "vtk", "xdmf"]),
+                        (["--frames", "7:9"], ["--frames", "7:9", "FIRST:LAST"])):
+        fmt = [] if args[0] == "--format" else ["--format", "xdmf"]
+        p = vdwgran(exe, "export", rd, "-o", scratch / "bad.xdmf", *fmt, *args, expect=2)
+        check(all(w in p.stderr for w in words), f"export {args}: the message {p.stderr!r} does not name {words}")
+        check("Traceback" not in p.stderr and "terminate" not in p.stderr, f"export {args}: crashed")
+    check(not (scratch / "bad.xdmf").exists(), "a refused export left its output")
+    before = out.read_bytes()
+    p = vdwgran(exe, "export", rd, "--format", "xdmf", expect=2)
+    check("--force" in p.stderr and out.read_bytes() == before, "an existing traj.xdmf was overwritten without --force")
+    vdwgran(exe, "export", rd, "--format", "xdmf", "--force", "-q")
+    check(not list(rd.glob("*.tmp")) and not list(scratch.rglob("*.tmp")), "a temporary file was left")
+    return report(f"the XDMF sidecar of {n_frames} frames x {n} points resolves into traj.h5 and analysis.h5")
+
+
 def report(ok_line):
     for f in failures:
         print("FAIL:", f)
@@ -178,4 +305,4 @@ def report(ok_line):
 
 if __name__ == "__main__":
     exe, scratch, what = sys.argv[1], Path(sys.argv[2]), sys.argv[3]
-    sys.exit(check_ase(exe, scratch) if what == "ase" else check_mdanalysis(exe, scratch))
+    sys.exit({"ase": check_ase, "mdanalysis": check_mdanalysis, "xdmf": check_xdmf}[what](exe, scratch))
