@@ -19,13 +19,7 @@ namespace {
 
 constexpr double d = 70e-6;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  std::string s = os.str();
-  return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
-}
+using test::num;
 
 // Two particles on the x axis at x1 < x2 (in d) with velocities v1, v2 (m/s, along x).
 std::string pair_scene(double x1, double x2, double v1, double v2, const std::string& vdw) {

@@ -12,13 +12,7 @@ namespace {
 
 constexpr double d = 70e-6;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  std::string s = os.str();
-  return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
-}
+using test::num;
 
 double measured_pair_restitution(double v, double restitution, double dt) {
   ProbeSettings p;

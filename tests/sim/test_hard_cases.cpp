@@ -15,14 +15,7 @@
 namespace vdwgran {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  std::string s = os.str();
-  if (s.find_first_of(".e") == std::string::npos) s += ".0";
-  return s;
-}
+using test::num;
 
 // Two particles on the x axis at y = 5 d, z = 9 d (the box is 10 x 10 x 18.5 d).
 std::string pair_scene(double x0, double x1, double v0, double v1, const std::string& extra) {

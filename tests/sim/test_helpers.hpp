@@ -1,5 +1,6 @@
 // Small scenes for the physics tests, built through the scene parser.
 #pragma once
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -7,6 +8,15 @@
 #include "sim/simulation.hpp"
 
 namespace vdwgran::test {
+
+// A double as a TOML float that reads back to the same bits (".0" added to whole numbers).
+inline std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  std::string s = os.str();
+  return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
+}
 
 // A scene from TOML text plus --set style overrides.
 inline Scene scene(const std::string& toml, const std::vector<std::string>& overrides = {}) {
