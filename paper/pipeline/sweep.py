@@ -16,7 +16,7 @@ FIGURES = [f"fig{n}" for n in range(1, 8)]
 # Sweeps drawn like a figure but not one of the paper's: the crystallization search (issue 16).
 SEARCHES = ["search"]
 TARGETS = FIGURES + SEARCHES
-SCALES = ["smoke", "quick", "paper"]
+SCALES = ["smoke", "quick", "long", "paper"]
 # The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
 HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]
 
@@ -182,6 +182,7 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
                            "variant": variant_name(figure, label), "state": state,
                            "template": str(template), "sets": sets,
                            "analyze_args": list(scales.get("analyze_args", []))
+                           + list(sc.get("analyze_args", []))
                            + list(sweep.get("analyze_args", [])),
                            "particles": bool(sweep.get("particles", False)),
                            "N": int(info["derived"]["N"]), "steps": length["steps"]})
