@@ -20,7 +20,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-long long parse_index(const std::string& text, const std::string& spec) {
+long long parse_index(const std::string& text, const std::string& spec,
+                      const std::string& option) {
   std::size_t used = 0;
   long long v = 0;
   try {
@@ -29,7 +30,7 @@ long long parse_index(const std::string& text, const std::string& spec) {
     used = 0;
   }
   if (used != text.size() || text.empty()) {
-    throw InputError("--frames '" + spec + "': '" + text +
+    throw InputError(option + " '" + spec + "': '" + text +
                      "' is not an integer (allowed: FIRST:LAST, inclusive frame indices, "
                      "negative from the end)");
   }
@@ -44,8 +45,16 @@ void require(bool ok, const std::string& option, double value, const std::string
   }
 }
 
-std::vector<double> sum_rows(const std::vector<FrameRecord>& frames,
-                             std::vector<double> FrameHistograms::*member) {
+// The analysed frames that the averages take: r.frames[begin, end).
+struct Averaged {
+  const FrameRecord* first;
+  const FrameRecord* past_last;
+  const FrameRecord* begin() const { return first; }
+  const FrameRecord* end() const { return past_last; }
+  std::size_t size() const { return static_cast<std::size_t>(past_last - first); }
+};
+
+std::vector<double> sum_rows(Averaged frames, std::vector<double> FrameHistograms::*member) {
   std::vector<double> total;
   for (const FrameRecord& f : frames) {
     const std::vector<double>& row = f.histograms.*member;
@@ -91,7 +100,8 @@ void write_text_atomically(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames) {
+FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames,
+                             const std::string& option) {
   const long long n = static_cast<long long>(n_frames);
   if (n == 0) throw InputError("the trajectory has no frames");
   if (spec.empty()) return FrameRange{n_frames / 2, n_frames - 1};
@@ -101,16 +111,29 @@ FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames) {
     a = spec.substr(0, colon);
     b = spec.substr(colon + 1);
   }
-  long long first = a.empty() ? 0 : parse_index(a, spec);
-  long long last = b.empty() ? n - 1 : parse_index(b, spec);
+  long long first = a.empty() ? 0 : parse_index(a, spec, option);
+  long long last = b.empty() ? n - 1 : parse_index(b, spec, option);
   if (first < 0) first += n;
   if (last < 0) last += n;
   if (first < 0 || first >= n || last < 0 || last >= n || first > last) {
-    throw InputError("--frames '" + spec + "' selects no frames of the " + std::to_string(n) +
+    throw InputError(option + " '" + spec + "' selects no frames of the " + std::to_string(n) +
                      " in the trajectory (allowed: FIRST:LAST with 0 <= FIRST <= LAST < " +
                      std::to_string(n) + ", negative from the end)");
   }
   return FrameRange{static_cast<std::size_t>(first), static_cast<std::size_t>(last)};
+}
+
+FrameRange parse_average_range(const std::string& spec, std::size_t n_frames,
+                               FrameRange analysed) {
+  if (spec.empty()) return analysed;
+  const FrameRange w = parse_frame_range(spec, n_frames, "--average");
+  if (w.first < analysed.first || w.last > analysed.last) {
+    throw InputError("--average '" + spec + "' selects frames " + std::to_string(w.first) + ".." +
+                     std::to_string(w.last) + ", outside the analysed frames " +
+                     std::to_string(analysed.first) + ".." + std::to_string(analysed.last) +
+                     " (allowed: a window of --frames)");
+  }
+  return w;
 }
 
 void validate(const AnalysisOptions& o) {
@@ -140,8 +163,8 @@ void validate(const AnalysisOptions& o) {
 }
 
 AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOptions& options,
-                                  FrameRange range, std::size_t stride, double diameter,
-                                  const std::string& diameter_source) {
+                                  FrameRange range, FrameRange average, std::size_t stride,
+                                  double diameter, const std::string& diameter_source) {
   validate(options);
   const TrajectoryHeader& hd = reader.header();
   if (!(diameter > 0.0) || !std::isfinite(diameter)) {
@@ -201,8 +224,10 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
       }
     }
 
+    const bool averaged = frame >= average.first && frame <= average.last;
     const auto start = std::chrono::steady_clock::now();
-    FrameAnalysis a = analyze_frame(box, positions, options, rdf ? &*rdf : nullptr);
+    FrameAnalysis a =
+        analyze_frame(box, positions, options, rdf && averaged ? &*rdf : nullptr);
     const double dt =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     seconds.push_back(dt);
@@ -224,19 +249,35 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
 
   r.last = r.frames.back().index;  // the last frame analysed (stride may stop short of LAST)
 
-  // Frame averages.
+  // Averages over the analysed frames in the window.
+  const FrameRecord* all = r.frames.data();
+  Averaged avg{all, all};
+  while (avg.first != all + r.frames.size() && avg.first->index < average.first) ++avg.first;
+  avg.past_last = avg.first;
+  while (avg.past_last != all + r.frames.size() && avg.past_last->index <= average.last) {
+    ++avg.past_last;
+  }
+  if (avg.size() == 0) {
+    throw InputError("--average: frames " + std::to_string(average.first) + ".." +
+                     std::to_string(average.last) + " hold no analysed frame (--stride " +
+                     std::to_string(stride) + " from frame " + std::to_string(range.first) +
+                     "); allowed: a window that holds at least one");
+  }
+  r.average_first = avg.first->index;
+  r.average_last = (avg.past_last - 1)->index;
+  r.average_count = avg.size();
   const double qw = 1.0 / options.q_bins;
-  r.q6 = to_density(sum_rows(r.frames, &FrameHistograms::q6), qw);
-  r.q6_dense = to_density(sum_rows(r.frames, &FrameHistograms::q6_dense), qw);
-  r.q4 = to_density(sum_rows(r.frames, &FrameHistograms::q4), qw);
-  r.q4_dense = to_density(sum_rows(r.frames, &FrameHistograms::q4_dense), qw);
-  r.z = to_density(sum_rows(r.frames, &FrameHistograms::z), 1.0);
-  r.z_dense = to_density(sum_rows(r.frames, &FrameHistograms::z_dense), 1.0);
-  const std::size_t nx = r.frames.front().histograms.x_profile.size();
+  r.q6 = to_density(sum_rows(avg, &FrameHistograms::q6), qw);
+  r.q6_dense = to_density(sum_rows(avg, &FrameHistograms::q6_dense), qw);
+  r.q4 = to_density(sum_rows(avg, &FrameHistograms::q4), qw);
+  r.q4_dense = to_density(sum_rows(avg, &FrameHistograms::q4_dense), qw);
+  r.z = to_density(sum_rows(avg, &FrameHistograms::z), 1.0);
+  r.z_dense = to_density(sum_rows(avg, &FrameHistograms::z_dense), 1.0);
+  const std::size_t nx = avg.first->histograms.x_profile.size();
   r.x_profile.assign(nx, 0.0);
   r.x_profile_centred.assign(nx, 0.0);
   int profiles = 0;
-  for (const FrameRecord& f : r.frames) {
+  for (const FrameRecord& f : avg) {
     if (f.histograms.x_profile.size() != nx) continue;
     const std::vector<double> c = centred(f.histograms.x_profile);
     for (std::size_t k = 0; k < nx; ++k) {
@@ -254,11 +295,11 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
   r.q6_peaks_dense = find_peaks(r.q6_dense, 0.0, 1.0, options.peaks);
   r.q6_peaks_all = find_peaks(r.q6, 0.0, 1.0, options.peaks);
 
-  // Phase: the most frequent frame label; a tie goes to the label seen last.
+  // Phase: the most frequent label of the averaged frames; a tie goes to the label seen last.
   std::map<std::string, std::size_t> latest;
-  for (std::size_t k = 0; k < r.frames.size(); ++k) {
-    ++r.phase_counts[r.frames[k].phase.label];
-    latest[r.frames[k].phase.label] = k;
+  for (const FrameRecord& f : avg) {
+    ++r.phase_counts[f.phase.label];
+    latest[f.phase.label] = f.index;
   }
   long long best = -1;
   for (const auto& [label, count] : r.phase_counts) {
@@ -270,8 +311,8 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
   }
 
   FrameMetrics& m = r.mean;
-  const double nf = static_cast<double>(r.frames.size());
-  for (const FrameRecord& f : r.frames) {
+  const double nf = static_cast<double>(avg.size());
+  for (const FrameRecord& f : avg) {
     m.dense_fraction += f.metrics.dense_fraction / nf;
     m.crystalline_fraction += f.metrics.crystalline_fraction / nf;
     m.dense_crystalline_fraction += f.metrics.dense_crystalline_fraction / nf;
@@ -355,7 +396,9 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
                      " = " + std::to_string(diameter) + " is not allowed (must be > 0)");
   }
   const FrameRange range = parse_frame_range(q.frames, hd.n_frames);
-  out.report = analyze_trajectory(reader, q.options, range, q.stride, diameter, source);
+  const FrameRange average = parse_average_range(q.average, hd.n_frames, range);
+  out.report =
+      analyze_trajectory(reader, q.options, range, average, q.stride, diameter, source);
 
   const std::string part = analysis_path.string() + ".part";
   write_analysis_h5(part, out.report);

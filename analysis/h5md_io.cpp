@@ -614,8 +614,11 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
   {
     Id g = create_group(f, "average");
     attribute(g.get(), "contents",
-              std::string("frame averages; histograms as probability "
-                          "densities"));
+              std::string("averages over the analysed frames first..last (count of them); "
+                          "histograms as probability densities"));
+    attribute(g.get(), "first", static_cast<int>(r.average_first));
+    attribute(g.get(), "last", static_cast<int>(r.average_last));
+    attribute(g.get(), "count", static_cast<int>(r.average_count));
     write(g.get(), "q_edges", bin_edges(r.options.q_bins, 0.0, 1.0));
     write(g.get(), "q6", r.q6);
     write(g.get(), "q6_dense", r.q6_dense);

@@ -42,12 +42,14 @@ struct AnalysisReport {
   std::size_t first = 0, last = 0, stride = 1;  // last: the last frame analysed
   std::vector<FrameRecord> frames;
 
-  // Frame averages: histograms as densities, the x profile as filling fraction.
+  // Averages over the analysed frames average_first..average_last (--average; default all of
+  // them, average_count frames): histograms as densities, the x profile as filling fraction.
+  std::size_t average_first = 0, average_last = 0, average_count = 0;
   std::vector<double> q6, q6_dense, q4, q4_dense, z, z_dense;
   std::vector<double> x_profile, x_profile_centred, x_bin_centres_d;
   Rdf rdf;
   std::vector<Peak> q6_peaks_dense, q6_peaks_all;
-  std::string phase;  // the most frequent frame label (ties: latest)
+  std::string phase;  // the most frequent label of the averaged frames (ties: latest)
   std::map<std::string, int> phase_counts;
   FrameMetrics mean;  // frame average of the metrics (counts rounded)
   // The first analysed frame whose largest solid cluster holds >= options.nucleus_size.

@@ -131,6 +131,14 @@ json summary_json(const AnalysisReport& r) {
                  {"stride", r.stride},
                  {"count", r.frames.size()},
                  {"in_file", r.n_frames_in_file},
+                 {"average",
+                  {{"first", r.average_first},
+                   {"last", r.average_last},
+                   {"count", r.average_count},
+                   {"contents",
+                    "the analysed frames whose averages make the run's result: phase, "
+                    "fractions, means, histograms, g(r), q6 peaks; time_series and nucleation "
+                    "cover every analysed frame"}}},
                  {"steps", frames_steps},
                  {"times", frames_times}};
   j["histograms"] = {{"q_edges", bin_edges(r.options.q_bins, 0.0, 1.0)},

@@ -30,9 +30,10 @@ void run(AnalyzeArguments& a, const CLI::App& sub) {
   if (!a.quiet) {
     const analysis::AnalysisReport& r = result.report;
     std::printf(
-        "%s: %s, %zu frames (%zu..%zu), N = %zu, dense %.3f, crystalline %.3f of the plug, "
-        "FCC %.3f HCP %.3f, mean Z dense %.2f, %.3f s/frame\n",
-        r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.n_particles,
+        "%s: %s, %zu frames (%zu..%zu; averages over %zu..%zu), N = %zu, dense %.3f, "
+        "crystalline %.3f of the plug, FCC %.3f HCP %.3f, mean Z dense %.2f, %.3f s/frame\n",
+        r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.average_first,
+        r.average_last, r.n_particles,
         r.mean.dense_fraction, r.mean.plug_crystalline_fraction,
         r.mean.structure_fractions[int(analysis::Structure::kFcc)],
         r.mean.structure_fractions[int(analysis::Structure::kHcp)], r.mean.mean_z_dense,
@@ -60,6 +61,10 @@ void add_analyze_command(CLI::App& app) {
   sub->add_option("--frames", q.frames,
                   "FIRST:LAST inclusive frame indices, negative from the end "
                   "(default: the second half of the frames)");
+  sub->add_option("--average", q.average,
+                  "FIRST:LAST, a window of --frames whose averages make the result (phase, "
+                  "fractions, histograms, g(r)); the time series cover all of --frames "
+                  "(default: all of --frames)");
   sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")->default_val(1);
   sub->add_option("--diameter", args->diameter,
                   "particle diameter in the units of the stored positions (m for vdwgran); "

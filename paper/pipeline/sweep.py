@@ -130,6 +130,21 @@ def states(sweep, scale, table):
     return out
 
 
+def analyze_args(scales, scale, sweep):
+    """The analysis options of a point: those of every scale, then the scale's, then the
+    sweep's, a later value of an option replacing an earlier one in its place, so that two
+    figures asking for the same options share one analysis of a shared run."""
+    merged = {}
+    for source, args in (("scales.toml", scales.get("analyze_args", [])),
+                         ("scales.toml", scale.get("analyze_args", [])),
+                         (f"{sweep['dir']}/sweep.toml", sweep.get("analyze_args", []))):
+        if len(args) % 2 or not all(str(a).startswith("--") for a in args[::2]):
+            raise SweepError(f"{source}: analyze_args = {args!r}: allowed pairs of an option "
+                             f"and its value, [\"--option\", \"value\", ...]")
+        merged.update(zip(args[::2], args[1::2]))
+    return [str(x) for pair in merged.items() for x in pair]
+
+
 def vdwgran_info(vdwgran, scene, sets):
     cmd = [vdwgran, "info", str(scene), "--json"]
     for s in sets:
@@ -181,9 +196,7 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
             points.append({"hash": info["scene_hash"], "figure": figure, "scale": scale,
                            "variant": variant_name(figure, label), "state": state,
                            "template": str(template), "sets": sets,
-                           "analyze_args": list(scales.get("analyze_args", []))
-                           + list(sc.get("analyze_args", []))
-                           + list(sweep.get("analyze_args", [])),
+                           "analyze_args": analyze_args(scales, sc, sweep),
                            "particles": bool(sweep.get("particles", False)),
                            "N": int(info["derived"]["N"]), "steps": length["steps"]})
         out[variant_name(figure, label)] = points

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -156,6 +157,64 @@ TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
   const std::string sa((std::istreambuf_iterator<char>(a)), {}),
       sb((std::istreambuf_iterator<char>(b)), {});
   EXPECT_EQ(sa, sb);
+}
+
+// Four frames of a uniform random gas, then two of the FCC plug in its gas: the run's result
+// is the late state's only when the averages take the late frames (--average).
+TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
+  const fs::path dir = scratch("average");
+  test::H5mdFile f = two_phase_file(dir / "traj.h5", 2);
+  std::mt19937_64 rng(4);
+  const std::size_t n = f.frames[0].size();
+  for (int t = 0; t < 4; ++t) {
+    f.frames.insert(f.frames.begin(), test::uniform_points(rng, n, 0.0, f.box.length[0],
+                                                           f.box.length[1], 0.5, 9.5));
+  }
+  test::write_h5md(f);
+  AnalyzeRequest q;
+  q.input = dir.string();
+  q.frames = "0:";
+  const AnalysisReport all = run_analyze(q).report;
+  EXPECT_NE(all.phase, "PC-gas");
+  EXPECT_EQ(all.average_count, 6u);
+  q.average = "-2:";
+  q.summary = (dir / "late.json").string();
+  const AnalysisReport late = run_analyze(q).report;
+  EXPECT_EQ(late.phase, "PC-gas");
+  EXPECT_EQ(late.phase_counts, (std::map<std::string, int>{{"PC-gas", 2}}));
+  EXPECT_EQ(late.frames.size(), 6u);  // the series and the nucleation time: every frame
+  EXPECT_EQ(late.nucleation_frame.value_or(99), 4u);
+  // The averages are those of an analysis of the window alone, bit for bit.
+  q.frames = "4:5";
+  q.average = "";
+  q.summary = (dir / "window.json").string();
+  const AnalysisReport window = run_analyze(q).report;
+  EXPECT_EQ(late.q6_dense, window.q6_dense);
+  EXPECT_EQ(late.z, window.z);
+  EXPECT_EQ(late.rdf.g, window.rdf.g);
+  EXPECT_EQ(late.x_profile, window.x_profile);
+  EXPECT_EQ(late.mean.plug_crystalline_fraction, window.mean.plug_crystalline_fraction);
+  EXPECT_NE(late.q6_dense, all.q6_dense);
+  std::ifstream in(dir / "late.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["frames"]["average"]["first"], 4);
+  EXPECT_EQ(j["frames"]["average"]["last"], 5);
+  EXPECT_EQ(j["frames"]["average"]["count"], 2);
+  EXPECT_EQ(j["time_series"]["phase"].size(), 6u);
+  // A window outside the analysed frames, or holding none of a stride's, is refused.
+  q.frames = "2:";
+  q.average = "0:3";
+  EXPECT_NE(error_of(q).find("--average '0:3' selects frames 0..3, outside the analysed frames "
+                             "2..5"),
+            std::string::npos)
+      << error_of(q);
+  q.frames = "0:";
+  q.stride = 4;
+  q.average = "1:3";
+  EXPECT_NE(error_of(q).find("hold no analysed frame"), std::string::npos) << error_of(q);
+  q.stride = 1;
+  q.average = "x";
+  EXPECT_NE(error_of(q).find("--average 'x'"), std::string::npos) << error_of(q);
 }
 
 TEST(RunAnalyze, OutputDirectoryAndFile) {
