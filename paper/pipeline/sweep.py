@@ -155,10 +155,14 @@ def vdwgran_info(vdwgran, scene, sets):
     return json.loads(proc.stdout)
 
 
-def variant_name(figure, hshift_label):
+def variant_name(figure, hshift_label, scale):
+    """The figure's file name: smoke and quick are the CI and default builds of the same figure
+    (figN); a longer scale's figure is kept beside it (figN-long, figN-paper), as is each
+    H_shift reading's (figN-hshift-LABEL)."""
+    name = figure if scale in ("smoke", "quick") else f"{figure}-{scale}"
     if hshift_label is None:
-        return figure
-    return f"{figure}-hshift-{re.sub(r'[^A-Za-z0-9.+-]', '_', hshift_label)}"
+        return name
+    return f"{name}-hshift-{re.sub(r'[^A-Za-z0-9.+-]', '_', hshift_label)}"
 
 
 def expand(paper_dir, figure, scale, vdwgran, hshift=""):
@@ -194,10 +198,10 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
                 sets.append(f"vdw.shift_scale={set_text(shift)}")
             info = vdwgran_info(vdwgran, template, sets)
             points.append({"hash": info["scene_hash"], "figure": figure, "scale": scale,
-                           "variant": variant_name(figure, label), "state": state,
+                           "variant": variant_name(figure, label, scale), "state": state,
                            "template": str(template), "sets": sets,
                            "analyze_args": analyze_args(scales, sc, sweep),
                            "particles": bool(sweep.get("particles", False)),
                            "N": int(info["derived"]["N"]), "steps": length["steps"]})
-        out[variant_name(figure, label)] = points
+        out[variant_name(figure, label, scale)] = points
     return out
