@@ -15,6 +15,11 @@ part = p.result["particles"]
 x, y, z, q6 = (np.asarray(part[k]) for k in ("x_d", "y_d", "z_d", "q6"))
 nb = np.asarray(part["Z"])
 lx, ly, lz = p.summary["box_d"]
+# x is periodic: shift it so that the plug (the circular mean of the Z >= 2 particles) is in
+# the middle, as in the paper's snapshot, rather than split across the box edge.
+angle = 2 * math.pi * x[nb >= 2] / lx
+centre = (math.atan2(np.sin(angle).mean(), np.cos(angle).mean()) * lx / (2 * math.pi)) % lx
+x = (x - centre + lx / 2) % lx
 marks = sweep["plot"]["marks"]
 fig, (ax, axh) = plt.subplots(1, 2, figsize=(7.2, 1.4 + 4.6 * lz / lx), layout="constrained",
                               gridspec_kw={"width_ratios": [4, 1]})
@@ -31,7 +36,9 @@ ax.add_collection(circles)
 wall = p["drive.amplitude_d"] * math.sin(2 * math.pi * 50.0 * part["time_s"])
 for zw in (wall, wall + lz):
     ax.axhline(zw, color="0.3", lw=1.5)
-ax.set(xlim=(0, lx), ylim=(-0.8, lz + 0.8), aspect="equal", xlabel="x / d", ylabel="z / d")
+ax.set(xlim=(0, lx), ylim=(-0.8, lz + 0.8), aspect="equal",
+       xlabel=f"x / d (periodic; shifted by {lx / 2 - centre:+.1f} d to centre the plug)",
+       ylabel="z / d")
 ax.set_title(f"A = {p['drive.amplitude_d']:.2f}d, t = {part['time_s']:.3g} s: {p.phase}; "
              f"blue: gas (Z <= 1)", loc="left")
 sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
