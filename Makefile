@@ -16,14 +16,19 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
 .PHONY: all deps build test demo help clean bench speed-vs-error
 all: build
 
-# Installs the Debian packages that are missing (needs root or sudo); does nothing when all are there.
+# $(call install_missing,PACKAGES): installs those of the Debian packages that are missing
+# (needs root or sudo); does nothing when all are there.
+define install_missing
+@missing=$$(for p in $(1); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+if [ -n "$$missing" ]; then \
+  echo "installing:$$missing"; \
+  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+fi
+endef
+
 deps:
-	@missing=$$(for p in $(DEBIAN_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
-	if [ -n "$$missing" ]; then \
-	  echo "installing:$$missing"; \
-	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
-	fi
+	$(call install_missing,$(DEBIAN_PACKAGES))
 
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
@@ -46,11 +51,32 @@ bench: build
 speed-vs-error: build
 	$(PYTHON) bench/speed_vs_error.py --build $(BUILD)
 
+# ParaView (Debian's, headless under Xvfb) opens the XDMF sidecar of a short run, analysed, and
+# saves a picture coloured by q6: $(BUILD)/paraview-run/snapshot.png. Not part of make test
+# (ParaView is a large install); docs/INTERFACE.md shows one such picture of a PC-gas plug.
+PARAVIEW_PACKAGES := paraview xvfb xauth
+PARAVIEW_RUN := $(BUILD)/paraview-run
+.PHONY: paraview-check
+paraview-check: build
+	$(call install_missing,$(PARAVIEW_PACKAGES))
+	rm -rf $(PARAVIEW_RUN)
+	$(VDWGRAN) run sim/scenes/demo.toml -o $(PARAVIEW_RUN) -q --set run.steps=4000 --set run.snapshot_every=1000
+	$(VDWGRAN) analyze $(PARAVIEW_RUN) -q --frames 0:
+	$(VDWGRAN) export $(PARAVIEW_RUN) --format xdmf
+	@for try in 1 2 3; do \
+	  xvfb-run -a -s "-screen 0 1280x800x24" pvpython tests/interface/paraview_snapshot.py \
+	    $(PARAVIEW_RUN)/traj.xdmf $(PARAVIEW_RUN)/snapshot.png > $(PARAVIEW_RUN)/paraview.log 2>&1 \
+	    && { grep '^paraview_snapshot: ' $(PARAVIEW_RUN)/paraview.log; exit 0; }; \
+	  grep -q 'bad X server connection' $(PARAVIEW_RUN)/paraview.log || break; \
+	  echo "paraview-check: Xvfb was not ready (try $$try of 3)"; \
+	done; cat $(PARAVIEW_RUN)/paraview.log; exit 1
+
 help:
 	@echo "make demo                 install, build, rebuild one figure at the default scale"
 	@echo "make test                 install, build, run all tests (CTest)"
 	@echo "make bench                ns per particle-step of the benchmark scenes, 1 and 2 threads"
 	@echo "make speed-vs-error       error against cost for dt 5e-7 .. 2e-5 s -> paper/figures/speed_vs_error.png"
+	@echo "make paraview-check       ParaView (headless) opens a short run's XDMF sidecar -> $(BUILD)/paraview-run/snapshot.png"
 	@echo "make build | deps | clean"
 	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS"
 	@$(MAKE) --no-print-directory pipeline-help 2>/dev/null || true
