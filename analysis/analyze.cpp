@@ -273,6 +273,7 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
   r.q4_dense = to_density(sum_rows(avg, &FrameHistograms::q4_dense), qw);
   r.z = to_density(sum_rows(avg, &FrameHistograms::z), 1.0);
   r.z_dense = to_density(sum_rows(avg, &FrameHistograms::z_dense), 1.0);
+  r.z_crystalline = to_density(sum_rows(avg, &FrameHistograms::z_crystalline), 1.0);
   const std::size_t nx = avg.first->histograms.x_profile.size();
   r.x_profile.assign(nx, 0.0);
   r.x_profile_centred.assign(nx, 0.0);
@@ -323,6 +324,7 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     }
     m.mean_z += f.metrics.mean_z / nf;
     m.mean_z_dense += f.metrics.mean_z_dense / nf;
+    m.mean_z_crystalline += f.metrics.mean_z_crystalline / nf;
     m.mean_q6 += f.metrics.mean_q6 / nf;
     m.mean_q6_dense += f.metrics.mean_q6_dense / nf;
     m.mean_local_phi += f.metrics.mean_local_phi / nf;

@@ -115,6 +115,9 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
   h.z = z_histogram(z_all, options.z_max);
   const std::vector<double> z_dense = select(out.z, out.dense);
   h.z_dense = z_histogram(z_dense, options.z_max);
+  // Z within r_c of the crystalline particles: the paper's "Z near 12" of the PC plug.
+  const std::vector<double> z_crystalline = select(out.z, out.crystalline);
+  h.z_crystalline = z_histogram(z_crystalline, options.z_max);
   h.x_profile = x_profile(box, positions, x_profile_bins(box, t.profile_bin_d));
 
   FrameMetrics& m = out.metrics;
@@ -138,6 +141,7 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
   m.structure_fractions = structure_fractions(out.structure);
   m.mean_z = mean(z_all);
   m.mean_z_dense = mean(z_dense);
+  m.mean_z_crystalline = mean(z_crystalline);
   m.mean_q6 = mean(out.q6);
   m.mean_q6_dense = mean(q6_dense);
   m.mean_local_phi = mean(out.local_phi);

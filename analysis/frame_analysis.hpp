@@ -35,7 +35,7 @@ struct AnalysisOptions {
 
 struct FrameHistograms {
   std::vector<double> q6, q6_dense, q4, q4_dense;  // counts, q_bins each
-  std::vector<double> z, z_dense;                  // counts, z_max + 1 each
+  std::vector<double> z, z_dense, z_crystalline;   // counts, z_max + 1 each
   std::vector<double> x_profile;                   // filling fraction per x bin
 };
 
@@ -46,7 +46,7 @@ struct FrameMetrics {
   double plug_crystalline_fraction = 0.0;                     // crystalline in the plug / plug size
   double largest_solid_cluster_fraction = 0.0;                // largest solid cluster / N
   std::array<double, kStructureCount> structure_fractions{};  // a-CNA, indexed by Structure
-  double mean_z = 0.0, mean_z_dense = 0.0;
+  double mean_z = 0.0, mean_z_dense = 0.0, mean_z_crystalline = 0.0;
   double mean_q6 = 0.0, mean_q6_dense = 0.0;
   double mean_local_phi = 0.0;
   int largest_cluster = 0, largest_solid_cluster = 0;

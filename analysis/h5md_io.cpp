@@ -557,6 +557,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
           per_frame(r, [](auto& x) { return x.metrics.dense_crystalline_fraction; }));
     write(g.get(), "mean_z", per_frame(r, [](auto& x) { return x.metrics.mean_z; }));
     write(g.get(), "mean_z_dense", per_frame(r, [](auto& x) { return x.metrics.mean_z_dense; }));
+    write(g.get(), "mean_z_crystalline",
+          per_frame(r, [](auto& x) { return x.metrics.mean_z_crystalline; }));
     write(g.get(), "mean_q6", per_frame(r, [](auto& x) { return x.metrics.mean_q6; }));
     write(g.get(), "mean_q6_dense", per_frame(r, [](auto& x) { return x.metrics.mean_q6_dense; }));
     write(g.get(), "mean_local_phi",
@@ -608,6 +610,7 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
       write_rows(h.get(), "q4_dense", rows([](auto& x) { return x.q4_dense; }));
       write_rows(h.get(), "z", rows([](auto& x) { return x.z; }));
       write_rows(h.get(), "z_dense", rows([](auto& x) { return x.z_dense; }));
+      write_rows(h.get(), "z_crystalline", rows([](auto& x) { return x.z_crystalline; }));
       write_rows(h.get(), "x_profile", rows([](auto& x) { return x.x_profile; }));
     }
   }
@@ -629,6 +632,7 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "z_values", z_values);
     write(g.get(), "z", r.z);
     write(g.get(), "z_dense", r.z_dense);
+    write(g.get(), "z_crystalline", r.z_crystalline);
     write(g.get(), "x_bin_centres_d", r.x_bin_centres_d);
     write(g.get(), "x_profile", r.x_profile);
     write(g.get(), "x_profile_centred", r.x_profile_centred);

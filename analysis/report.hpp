@@ -45,7 +45,7 @@ struct AnalysisReport {
   // Averages over the analysed frames average_first..average_last (--average; default all of
   // them, average_count frames): histograms as densities, the x profile as filling fraction.
   std::size_t average_first = 0, average_last = 0, average_count = 0;
-  std::vector<double> q6, q6_dense, q4, q4_dense, z, z_dense;
+  std::vector<double> q6, q6_dense, q4, q4_dense, z, z_dense, z_crystalline;
   std::vector<double> x_profile, x_profile_centred, x_bin_centres_d;
   Rdf rdf;
   std::vector<Peak> q6_peaks_dense, q6_peaks_all;

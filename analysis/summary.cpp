@@ -53,6 +53,7 @@ json summary_json(const AnalysisReport& r) {
   json frames_steps = json::array(), frames_times = json::array();
   json ts_phase = json::array(), ts_dense = json::array(), ts_xtal = json::array(),
        ts_xtal_dense = json::array(), ts_z = json::array(), ts_z_dense = json::array(),
+       ts_z_crystalline = json::array(),
        ts_cluster = json::array(), ts_xtal_plug = json::array(), ts_solid_cluster = json::array(),
        ts_solid_cluster_fraction = json::array();
   std::array<json, kStructureCount> ts_structure;
@@ -66,6 +67,7 @@ json summary_json(const AnalysisReport& r) {
     ts_xtal_dense.push_back(f.metrics.dense_crystalline_fraction);
     ts_z.push_back(f.metrics.mean_z);
     ts_z_dense.push_back(f.metrics.mean_z_dense);
+    ts_z_crystalline.push_back(f.metrics.mean_z_crystalline);
     ts_cluster.push_back(f.evidence.largest_cluster_fraction);
     ts_xtal_plug.push_back(f.metrics.plug_crystalline_fraction);
     ts_solid_cluster.push_back(f.metrics.largest_solid_cluster);
@@ -117,6 +119,7 @@ json summary_json(const AnalysisReport& r) {
        "if none does"}};
   j["mean_Z"] = r.mean.mean_z;
   j["mean_Z_dense"] = r.mean.mean_z_dense;
+  j["mean_Z_crystalline"] = r.mean.mean_z_crystalline;
   j["mean_q6"] = r.mean.mean_q6;
   j["mean_q6_dense"] = r.mean.mean_q6_dense;
   j["mean_local_phi"] = r.mean.mean_local_phi;
@@ -149,6 +152,7 @@ json summary_json(const AnalysisReport& r) {
                      {"z_values", z_values},
                      {"z", r.z},
                      {"z_dense", r.z_dense},
+                     {"z_crystalline", r.z_crystalline},
                      {"contents",
                       "frame-averaged probability densities; q bins on [0,1] "
                       "(last bin closed), Z one bin per integer (last bin "
@@ -177,6 +181,7 @@ json summary_json(const AnalysisReport& r) {
                       {"dense_crystalline_fraction", ts_xtal_dense},
                       {"mean_Z", ts_z},
                       {"mean_Z_dense", ts_z_dense},
+                      {"mean_Z_crystalline", ts_z_crystalline},
                       {"largest_cluster_fraction", ts_cluster},
                       {"plug_crystalline_fraction", ts_xtal_plug},
                       {"largest_solid_cluster", ts_solid_cluster},

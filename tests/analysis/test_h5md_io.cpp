@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -138,6 +139,15 @@ TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
   for (double q : j["q6_peaks"]) fcc_peak |= std::abs(q - 0.5745) < 0.01;
   EXPECT_TRUE(fcc_peak) << j["q6_peaks"].dump();
   EXPECT_NEAR(j["mean_Z_dense"].get<double>(), 10.0, 2.0);
+  // The crystalline particles are the plug's interior and its faces: Z within r_c = 1.01 d
+  // is 12 inside (the largest bin) and 8-9 on a face, never a gas particle's 0.
+  const std::vector<double> zc = j["histograms"]["z_crystalline"];
+  ASSERT_EQ(zc.size(), 17u);
+  EXPECT_EQ(std::max_element(zc.begin(), zc.end()) - zc.begin(), 12);
+  EXPECT_EQ(zc[0], 0.0);
+  EXPECT_GT(j["mean_Z_crystalline"].get<double>(), j["mean_Z_dense"].get<double>());
+  EXPECT_GT(j["mean_Z_crystalline"].get<double>(), 10.5);
+  EXPECT_EQ(j["time_series"]["mean_Z_crystalline"].size(), 4u);
   EXPECT_LT(fs::file_size(dir / "summary.json"), 100000u);
   // Default frames: the second half. A stride ends on the last frame it reaches.
   q.frames = "";
