@@ -186,6 +186,13 @@ def structure_figure(spec, sweep, points):
             c, m = PHASE_STYLE.get(p.phase, ("k", "x"))
             ax.plot(p["drive.amplitude_d"], yedges[0] - 0.04 * (yedges[-1] - yedges[0]),
                     marker=m, color=c, ms=4, clip_on=False, ls="")
+        crystal = [(p["drive.amplitude_d"], p.summary.get("mean_Z_crystalline"))
+                   for p in ordered if p.summary["crystalline_fraction"]["overall"] >= 0.01]
+        crystal = [(a, z) for a, z in crystal if z is not None]
+        if key == "z" and crystal:  # the paper's "Z near 12" is the crystal's
+            ax.plot(*zip(*crystal), ls="", marker="o", mfc="w", mec="k", ms=3.5,
+                    label="mean Z of the crystalline particles")
+            ax.legend(loc="upper right", fontsize=6.5, frameon=False, labelcolor="w")
         ax.set_xlabel("A / d")
         ax.set_ylabel(label)
         ax.set_title(f"{tag} distribution of {label}", loc="left")
