@@ -1,7 +1,8 @@
 """A figure's sweep, expanded at one scale into state points keyed by the simulator's scene hash.
 
-A state point is the figure's scene template plus `--set` overrides: first the scale's sizes and
-lengths (paper/scales.toml), then one value of every sweep axis (paper/figN/sweep.toml). Its key
+A state point is the paper's scene (paper/scene.toml, the one template) plus `--set` overrides:
+first the scale's sizes and lengths (paper/scales.toml), then what the figure holds fixed and
+one value of every sweep axis (paper/figN/sweep.toml [fixed] and [axes]). Its key
 is the hash `vdwgran info --json` prints for that resolved scene: the simulator owns the one
 canonical form and hash, the pipeline never recomputes them.
 """
@@ -17,6 +18,8 @@ FIGURES = [f"fig{n}" for n in range(1, 8)]
 SEARCHES = ["search"]
 TARGETS = FIGURES + SEARCHES
 SCALES = ["smoke", "quick", "long", "paper"]
+# The paper's scene, relative to paper/: the template of every figure and of the search.
+TEMPLATE = "scene.toml"
 # The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
 HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]
 
@@ -176,7 +179,7 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
     scales = load_scales(paper_dir)
     sc = scales[scale]
     sweep = load_figure(paper_dir, figure)
-    template = Path(sweep["dir"]) / sweep.get("scene", "scene.toml")
+    template = Path(paper_dir) / TEMPLATE
     lz = vdwgran_info(vdwgran, template, [])["scene"]["box"]["size_d"][2]
     length = run_length(sweep, scale, sc)
     base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}",
@@ -187,6 +190,11 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
         base.append(f"run.checkpoint_every={set_text(length['checkpoint_every'])}")
     if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
         base.append(f"run.dt={set_text(sc['dt'])}")
+    fixed = sweep.get("fixed", {})
+    swept = [k for k in fixed if k in sweep.get("axes", {})]
+    if swept:
+        raise SweepError(f"{sweep['dir']}/sweep.toml: {swept[0]} is both fixed and an axis")
+    base += [f"{k}={set_text(v)}" for k, v in fixed.items()]
     variants = parse_hshift(hshift) or [(None, None)]
     out = {}
     for label, shift in variants:

@@ -12,7 +12,8 @@ set(PIPELINE_CASES
     event_log
     check_fails_on_altered_reference
     resume_cut_off_run
-    search_listed_points)
+    search_listed_points
+    committed_results_current)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

@@ -305,14 +305,39 @@ def search_listed_points(p):
         fail("a listed value outside the axes was not refused by name")
 
 
+def committed_results_current(p):
+    """The committed results are those of today's sweeps: a change to the paper's scene, to a
+    figure's [fixed] values or to a scale that moved a committed state point's hash would make
+    it run again. A key both fixed and swept is refused by name."""
+    shutil.copytree(p.repo / "data" / "results", p.data / "results")
+    main = [sys.executable, str(p.repo / "paper" / "pipeline" / "main.py"), "--paper",
+            str(p.paper), "--data", str(p.data), "--figures", str(p.figs), "--pipe",
+            str(p.tmp / "pipe"), "--vdwgran", p.vdwgran, "--launch", "", "--threads", "1"]
+    figures = [f"fig{n}" for n in range(1, 8)]
+    for scale, targets in (("quick", figures), ("smoke", figures), ("long", ["search"])):
+        proc = subprocess.run(main + ["generate", "--scale", scale, "--hshift", "", "-o",
+                                      str(p.tmp / "pipe" / "all.mk"), *targets],
+                              capture_output=True, text=True)
+        print(proc.stdout + proc.stderr)
+        if proc.returncode != 0 or " 0 results to make, 0 simulations to run" not in proc.stdout:
+            fail(f"SCALE={scale} {' '.join(targets)}: the committed results are not current")
+    sweep = p.paper / "fig4" / "sweep.toml"
+    sweep.write_text(sweep.read_text().replace(
+        '[fixed]\n', '[fixed]\n"drive.amplitude_d" = 0.5\n', 1))
+    out = p.make("fig4", expect=2)
+    if "drive.amplitude_d is both fixed and an axis" not in out:
+        fail("a key both fixed and swept was not refused by name")
+
+
 CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  touch_plot_replots_only, one_new_sweep_value_one_run,
                                  hshift_grid_and_scale_dt, reproduction_checks,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
-                                 search_listed_points)}
+                                 search_listed_points, committed_results_current)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
-                    "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points"}
+                    "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
+                    "committed_results_current"}
 
 
 def main():
