@@ -6,13 +6,15 @@ phase label, per check (filled) and reference (open). Bottom: the q6 distributio
 particles. Everything comes from the committed results in DATA/results/{checks,fig3}.
 """
 import json
+import tomllib
 from pathlib import Path
 
-import matplotlib
+import figlib  # paper/pipeline, on the path of run.py
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+with open(Path(__file__).resolve().parents[1] / "paper_values.toml", "rb") as f:
+    Q6 = tomllib.load(f)["q6"]  # the paper's HCP and FCC values
 
 
 def reference(data, amplitude, scale="quick"):
@@ -69,7 +71,7 @@ def plot(points, data, figures_dir, scale="quick"):
         edges = np.asarray(h["q_edges"])
         centres = 0.5 * (edges[1:] + edges[:-1])
         ax.plot(centres, h["q6_dense"], label=p["check"])
-    for c, name in [(0.485, "HCP"), (0.575, "FCC")]:
+    for name, c in Q6.items():
         ax.axvline(c, color="gray", ls="--", lw=0.8)
         ax.text(c, 0.98, name, fontsize=7, ha="center", va="top", transform=ax.get_xaxis_transform())
     ax.set_xlim(0.2, 0.8)
@@ -83,7 +85,5 @@ def plot(points, data, figures_dir, scale="quick"):
     fig.tight_layout(rect=(0, 0.02, 1, 1))
     out = Path(figures_dir)
     out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "checks.pdf", metadata={"CreationDate": None, "ModDate": None})
-    fig.savefig(out / "checks.png", metadata={"Software": None})
-    plt.close(fig)
+    figlib.save_as(fig, out / "checks.pdf", out / "checks.png")
     print(f"wrote    {out / 'checks.png'} ({len(rows)} checks)")

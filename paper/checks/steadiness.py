@@ -19,9 +19,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-import matplotlib
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
 
-matplotlib.use("Agg")
+import figlib  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -110,9 +110,7 @@ def plot(known, figures, scale):
     fig.tight_layout(rect=(0, 0.02, 1, 1))
     out = Path(figures)
     out.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "steadiness.pdf", metadata={"CreationDate": None, "ModDate": None})
-    fig.savefig(out / "steadiness.png", metadata={"Software": None})
-    plt.close(fig)
+    figlib.save_as(fig, out / "steadiness.pdf", out / "steadiness.png")
     print(f"wrote    {out / 'steadiness.png'}")
 
 

@@ -6,23 +6,21 @@
 For each path (phi = 0.20: Fig. 3 and its H_shift variants; phi = 0.23: Fig. 4) the committed
 results at SCALE are sorted by A. A threshold is placed between two neighbouring amplitudes
 whose phase labels differ (analysis/README.md gives the rules): at their midpoint, with half
-their gap as the uncertainty. The paper's values: A0 = 0.385 d (cluster -> RCP-gas),
-A1 = 0.435 d (RCP-gas -> PC-gas), A2 = 0.585 d (PC-gas -> homogeneous) at phi = 0.20;
-A'0 = 0.45 d (cluster -> PC-gas), A'1 = 0.60 d at phi = 0.23. Writes
+their gap as the uncertainty, beside the paper's (paper/paper_values.toml). Writes
 DATA/results/thresholds.json and prints the tables (Markdown with --markdown).
 """
 import argparse
 import json
 import sys
+import tomllib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "pipeline"))
 
 import sweep  # noqa: E402
 
-PAPER = {"fig3": {"A0 (cluster -> RCP-gas)": 0.385, "A1 (RCP-gas -> PC-gas)": 0.435,
-                  "A2 (PC-gas -> homogeneous)": 0.585},
-         "fig4": {"A'0 (cluster -> PC-gas)": 0.45, "A'1 (PC-gas -> homogeneous)": 0.60}}
+with open(Path(__file__).resolve().parents[1] / "paper_values.toml", "rb") as f:
+    PAPER = {fig: v["thresholds"] for fig, v in tomllib.load(f).items() if "thresholds" in v}
 
 
 def current_hashes(paper, figure, scale, vdwgran):

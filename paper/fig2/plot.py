@@ -13,7 +13,8 @@ for p in points:
     c, m = figlib.PHASE_STYLE.get(p.phase, ("k", "x"))
     ax.plot(p["particles.filling_fraction"], p["drive.amplitude_d"], marker=m, color=c, ms=7,
             ls="", mec="k", mew=0.4)
-a_star = 1.86 * (1 - 0.9 ** 2) ** 0.92
+fit = figlib.paper_values(spec)["fig6"]["fit"]
+a_star = fit["c1"] * (1 - 0.9 ** 2) ** fit["c2"]
 ax.axhline(a_star, color="k", ls="--", lw=0.8)
 ax.text(ax.get_xlim()[0], a_star, f" paper A* = {a_star:.2f}d (Fig. 6 fit, eps = 0.9)",
         va="bottom", fontsize=7)

@@ -20,7 +20,7 @@ lx, ly, lz = p.summary["box_d"]
 angle = 2 * math.pi * x[nb >= 2] / lx
 centre = (math.atan2(np.sin(angle).mean(), np.cos(angle).mean()) * lx / (2 * math.pi)) % lx
 x = (x - centre + lx / 2) % lx
-marks = sweep["plot"]["marks"]
+marks = figlib.q6_marks(spec)
 fig, (ax, axh) = plt.subplots(1, 2, figsize=(7.2, 1.4 + 4.6 * lz / lx), layout="constrained",
                               gridspec_kw={"width_ratios": [4, 1]})
 order = np.argsort(-y)

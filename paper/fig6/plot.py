@@ -8,7 +8,7 @@ import numpy as np
 import figlib
 
 spec, sweep, points = figlib.load()
-fit = sweep["plot"]["paper_fit"]
+fit = figlib.paper_values(spec)["fig6"]["fit"]
 fig, ax = plt.subplots(figsize=(5.2, 3.8))
 eps_values = sorted({p["contact.restitution"] for p in points})
 phis = sorted({p["particles.filling_fraction"] for p in points})

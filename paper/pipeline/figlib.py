@@ -1,7 +1,8 @@
 """What the plot scripts share: reading a figure's inputs, phase colours, saving reproducibly.
 
 A plot script is called as `plot.py SPEC.json`; SPEC names the figure, its scale and its state
-points (swept values and the committed result file of each). It reads nothing else.
+points (swept values and the committed result file of each), its sweep.toml and the paper's
+numbers (paper/paper_values.toml). It reads nothing else.
 """
 import json
 import sys
@@ -54,6 +55,25 @@ def load():
     return spec, sweep, [Point(e) for e in spec["points"]]
 
 
+def paper_values(spec):
+    """The paper's numbers (paper/paper_values.toml): thresholds, q6 peaks, the Fig. 6 fit."""
+    with open(spec["paper_values"], "rb") as f:
+        return tomllib.load(f)
+
+
+def threshold_marks(spec, figure=None):
+    """The paper's thresholds of Fig. 3 or 4 as plot marks: {"A_0": 0.385, ...}."""
+    table = paper_values(spec).get(figure or spec["figure"], {}).get("thresholds", {})
+    return {name.split()[0].replace("0", "_0").replace("1", "_1").replace("2", "_2"): a
+            for name, a in table.items()}
+
+
+def q6_marks(spec):
+    """The paper's q6 of HCP and FCC as plot marks: {"c_1 (HCP)": 0.485, "c_2 (FCC)": 0.575}."""
+    q6 = paper_values(spec)["q6"]
+    return {"c_1 (HCP)": q6["HCP"], "c_2 (FCC)": q6["FCC"]}
+
+
 def scale_note(spec, points):
     """A footer naming the scale, box, length and H_shift: a reduced run never passes for
     the paper's."""
@@ -75,9 +95,14 @@ def footer(fig, spec, points):
 
 
 def save(fig, spec):
-    out = spec["outputs"]
-    fig.savefig(out["pdf"], metadata={"CreationDate": None, "ModDate": None})
-    fig.savefig(out["png"], metadata={"Software": None})
+    """The figure's PDF and PNG, as SPEC names them."""
+    save_as(fig, spec["outputs"]["pdf"], spec["outputs"]["png"])
+
+
+def save_as(fig, pdf, png):
+    """PDF and PNG without dates or versions in them: the same figure gives the same bytes."""
+    fig.savefig(pdf, metadata={"CreationDate": None, "ModDate": None})
+    fig.savefig(png, metadata={"Software": None})
     plt.close(fig)
 
 
@@ -153,7 +178,7 @@ def structure_figure(spec, sweep, points):
         ax.plot(r, g, color="k", lw=0.8)
         ax.set_xlim(0.5, r[-1] if len(r) else 4.5)
         ax.set_ylim(bottom=0)
-    marks = plot.get("marks", {})
+    marks = threshold_marks(spec)
     specs = [("q6", "$q_6$", "(d)", "probability density"),
              ("z", "$Z$", "(e)", "fraction of particles")]
     for k, (key, label, tag, clabel) in enumerate(specs):

@@ -7,9 +7,10 @@ Per state point (hash H) the chain is
     DATA/results/FIG/H.json     the committed result; made only when missing, made with other
                                 analysis options, lacking per-particle data it needs, or RERUN
 
-and per figure (variant) the plot, which depends on its plot script, the shared figlib.py, a
-content stamp (PIPE/VARIANT.plot.json: the scale and the list of points, rewritten only when it
-changes) and the result files. Whether a committed result is fresh is decided here, by content;
+and per figure (variant) the plot, which depends on what the plot script reads: the script, its
+sweep.toml, the shared figlib.py, the paper's numbers (paper_values.toml), a content stamp
+(PIPE/VARIANT.plot.json: the scale and the list of points, rewritten only when it changes) and
+the result files. Whether a committed result is fresh is decided here, by content;
 everything after that is make's time stamps, so `make -j2` runs two state points at a time and a
 second `make` does nothing.
 """
@@ -70,15 +71,18 @@ def generate(args):
             stamp = pipe / f"{variant}.plot.json"
             outputs = {ext: str(Path(args.figures_dir) / f"{variant}.{ext}")
                        for ext in ("pdf", "png", "prov.json")}
+            values = Path(args.paper) / "paper_values.toml"
             spec = {"figure": figure, "variant": variant, "scale": args.scale,
                     "hshift": args.hshift, "sweep": str(fig_dir / "sweep.toml"),
+                    "paper_values": str(values),
                     "plot_script": str(fig_dir / "plot.py"), "outputs": outputs,
                     "points": [{"hash": p["hash"], "state": p["state"], "result": str(r)}
                                for p, r in zip(points, results)]}
             write_if_changed(stamp, dumps(spec))
             figlib = Path(__file__).with_name("figlib.py")
             lines += [f"{' '.join(outputs.values())} &: {stamp} {fig_dir / 'plot.py'} "
-                      f"{figlib} {' '.join(map(str, results))}",
+                      f"{fig_dir / 'sweep.toml'} {figlib} {values} "
+                      f"{' '.join(map(str, results))}",
                       f"\t@$(PIPELINE) plot {stamp}", ""]
             targets.append(outputs["pdf"])
     for h in dict.fromkeys(runs_needed):

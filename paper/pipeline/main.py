@@ -11,7 +11,6 @@ from common import read_json  # noqa: E402
 import check  # noqa: E402
 import eventlog  # noqa: E402
 import generate  # noqa: E402
-import plotting  # noqa: E402
 import steps  # noqa: E402
 import sweep  # noqa: E402
 
@@ -74,7 +73,7 @@ def main():
         elif a.command == "collect":
             steps.collect(read_json(a.point), a.data)
         elif a.command == "plot":
-            plotting.plot(a.spec, a.data)
+            steps.plot(a.spec, a.data)
         elif a.command == "check":
             return check.check(a)
         elif a.command == "estimate":
