@@ -9,6 +9,7 @@ add_library(vdwgran_analysis STATIC
   rdf.cpp
   density.cpp
   histogram.cpp
+  fit.cpp
   phase.cpp
   frame_analysis.cpp
   analyze.cpp
@@ -23,3 +24,4 @@ else()
   target_link_libraries(vdwgran_analysis PRIVATE ${HDF5_C_LIBRARIES})
 endif()
 target_link_libraries(vdwgran_analysis PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(vdwgran_analysis PRIVATE Eigen3::Eigen)

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 
+#include "analysis/fit.hpp"
 #include "analysis/h5md_io.hpp"
 #include "analysis/summary.hpp"
 #include "sim/error.hpp"
@@ -336,6 +337,16 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
       r.nucleation_time = f.time;
       break;
     }
+  }
+  if (r.nucleation_frame) {
+    std::vector<double> times, fractions;
+    for (const FrameRecord& f : r.frames) {
+      if (f.index < *r.nucleation_frame || !f.time) continue;
+      times.push_back(*f.time);
+      fractions.push_back(f.metrics.crystalline_fraction);
+    }
+    r.growth_frames = times.size();
+    r.growth_rate_per_s = line_slope(times, fractions);
   }
   std::vector<double> sorted = seconds;
   std::sort(sorted.begin(), sorted.end());

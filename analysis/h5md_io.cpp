@@ -652,6 +652,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     attribute(g.get(), "step",
               r.nucleation_step ? static_cast<double>(*r.nucleation_step) : std::nan(""));
     attribute(g.get(), "time", r.nucleation_time.value_or(std::nan("")));
+    attribute(g.get(), "growth_rate_per_s", r.growth_rate_per_s.value_or(std::nan("")));
+    attribute(g.get(), "growth_frames", static_cast<int>(r.growth_frames));
     attribute(g.get(), "rule",
               std::string("the first analysed frame whose largest solid cluster holds >= size "
                           "particles; frame -1 (step, time NaN) if none does"));

@@ -56,6 +56,10 @@ struct AnalysisReport {
   std::optional<std::size_t> nucleation_frame;
   std::optional<std::int64_t> nucleation_step;
   std::optional<double> nucleation_time;  // s; none when the file has no time either
+  // Growth: the least-squares slope of the crystalline fraction of N against time over the
+  // analysed frames from the nucleation frame on (at least 3 with a time; else none).
+  std::optional<double> growth_rate_per_s;
+  std::size_t growth_frames = 0;
 
   FrameAnalysis last_frame;  // per-particle arrays of the last analysed frame
   double median_frame_seconds = 0.0;

@@ -116,7 +116,13 @@ json summary_json(const AnalysisReport& r) {
       {"step", r.nucleation_step ? json(*r.nucleation_step) : json(nullptr)},
       {"rule",
        "the first analysed frame whose largest solid cluster holds >= size particles; null "
-       "if none does"}};
+       "if none does"},
+      {"growth_rate_per_s",
+       r.growth_rate_per_s ? json(*r.growth_rate_per_s) : json(nullptr)},
+      {"growth_frames", r.growth_frames},
+      {"growth_rule",
+       "least-squares slope of the crystalline fraction of N against time over the analysed "
+       "frames from the nucleation frame on; null with fewer than 3 such frames"}};
   j["mean_Z"] = r.mean.mean_z;
   j["mean_Z_dense"] = r.mean.mean_z_dense;
   j["mean_Z_crystalline"] = r.mean.mean_z_crystalline;

@@ -16,7 +16,8 @@ endif()
 set(H5PY_DIR ${CMAKE_CURRENT_BINARY_DIR}/h5py)
 set(H5PY_TRAJ ${H5PY_DIR}/traj.h5)
 
-foreach(name spherical_harmonics neighbors bond_order clusters rdf phase structure h5md_io timing)
+foreach(name spherical_harmonics neighbors bond_order clusters rdf phase structure h5md_io timing
+             fit)
   add_executable(test_analysis_${name} test_${name}.cpp)
   target_link_libraries(test_analysis_${name} PRIVATE analysis_test_support GSL::gsl
                         GTest::gtest_main)

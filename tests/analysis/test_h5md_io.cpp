@@ -12,6 +12,7 @@
 #include <random>
 
 #include "analysis/analyze.hpp"
+#include "analysis/fit.hpp"
 #include "analysis/h5md_io.hpp"
 #include "sim/error.hpp"
 #include "support.hpp"
@@ -131,6 +132,9 @@ TEST(RunAnalyze, WritesSummaryAndAnalysisNextToTheRun) {
   EXPECT_EQ(j["nucleation"]["size"], 100);
   EXPECT_EQ(j["nucleation"]["frame"], 0);
   EXPECT_DOUBLE_EQ(j["nucleation"]["time"].get<double>(), 0.0);
+  // The plug is the same crystal in every frame: no growth, over all 4 frames.
+  EXPECT_EQ(j["nucleation"]["growth_frames"], 4);
+  EXPECT_LT(std::abs(j["nucleation"]["growth_rate_per_s"].get<double>()), 1e-9);
   for (const char* key : {"fcc", "hcp", "bcc", "ico", "other"}) {
     EXPECT_TRUE(j["structure"].contains(key)) << key;
   }
@@ -194,6 +198,9 @@ TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
   EXPECT_EQ(late.phase_counts, (std::map<std::string, int>{{"PC-gas", 2}}));
   EXPECT_EQ(late.frames.size(), 6u);  // the series and the nucleation time: every frame
   EXPECT_EQ(late.nucleation_frame.value_or(99), 4u);
+  // Two frames from the nucleus on: too few for a growth rate.
+  EXPECT_FALSE(late.growth_rate_per_s.has_value());
+  EXPECT_EQ(late.growth_frames, 2u);
   // The averages are those of an analysis of the window alone, bit for bit.
   q.frames = "4:5";
   q.average = "";
@@ -225,6 +232,45 @@ TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
   q.stride = 1;
   q.average = "x";
   EXPECT_NE(error_of(q).find("--average 'x'"), std::string::npos) << error_of(q);
+}
+
+// A crystal that grows: of the 1344 FCC sites, 336, 672, 1008 and all 1344 hold their particle
+// in frames 0-3 (1 ms apart), the others are scattered as a random gas. The growth rate is the
+// least-squares slope of the crystalline fraction from the nucleus on, positive here.
+TEST(RunAnalyze, GrowthRateIsTheSlopeOfTheCrystallineFraction) {
+  const fs::path dir = scratch("growth");
+  test::H5mdFile f = two_phase_file(dir / "traj.h5", 1);
+  const Positions full = f.frames[0];
+  f.frames.clear();
+  std::mt19937_64 rng(5);
+  for (int quarter = 1; quarter <= 4; ++quarter) {
+    const std::size_t kept = 336 * quarter;
+    Positions p(full.begin(), full.begin() + kept);
+    const Positions gas = test::uniform_points(rng, full.size() - kept, 15.0, 37.0,
+                                               f.box.length[1], 0.5, 9.5);
+    p.insert(p.end(), gas.begin(), gas.end());
+    f.frames.push_back(p);
+  }
+  test::write_h5md(f);
+  AnalyzeRequest q;
+  q.input = dir.string();
+  q.frames = "0:";
+  const AnalysisReport r = run_analyze(q).report;
+  ASSERT_EQ(r.nucleation_frame.value_or(99), 0u);
+  EXPECT_EQ(r.growth_frames, 4u);
+  std::vector<double> t, x;
+  for (const FrameRecord& fr : r.frames) {
+    t.push_back(*fr.time);
+    x.push_back(fr.metrics.crystalline_fraction);
+  }
+  EXPECT_LT(x[0], x[1]);
+  EXPECT_LT(x[2], x[3]);
+  ASSERT_TRUE(r.growth_rate_per_s.has_value());
+  EXPECT_DOUBLE_EQ(*r.growth_rate_per_s, line_slope(t, x).value());
+  // About 336 sites of N per ms: the faces, a larger share of the smaller blocks, make the
+  // crystalline fraction grow a little faster than the sites.
+  EXPECT_GT(*r.growth_rate_per_s, 0.8 * 336.0 / full.size() / 1e-3);
+  EXPECT_LT(*r.growth_rate_per_s, 1.2 * 336.0 / full.size() / 1e-3);
 }
 
 TEST(RunAnalyze, OutputDirectoryAndFile) {
