@@ -14,10 +14,11 @@ RERUN     ?=
 CHECK_JOBS ?= 2
 
 FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
-# The crystallization search (paper/search/): drawn like a figure, never part of `figures`.
-SEARCH_TARGETS := search
-# The search runs at SCALE=long unless SCALE is given on the command line.
-search: SCALE = long
+# The crystallization search (paper/search/) and the time step against it (paper/timestep/):
+# drawn like figures, never part of `figures`.
+SEARCH_TARGETS := search timestep
+# They run at SCALE=long unless SCALE is given on the command line.
+search timestep: SCALE = long
 PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_DIR) \
   --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
   --threads $(THREADS)

@@ -14,8 +14,9 @@ import tomllib
 from pathlib import Path
 
 FIGURES = [f"fig{n}" for n in range(1, 8)]
-# Sweeps drawn like a figure but not one of the paper's: the crystallization search (issue 16).
-SEARCHES = ["search"]
+# Sweeps drawn like a figure but not one of the paper's (issue 16): the crystallization search
+# and the time step's effect on it.
+SEARCHES = ["search", "timestep"]
 TARGETS = FIGURES + SEARCHES
 SCALES = ["smoke", "quick", "long", "paper"]
 # The paper's scene, relative to paper/: the template of every figure and of the search.
@@ -100,7 +101,7 @@ def scale_axes(sweep, scale, table="axes"):
 
 def run_length(sweep, scale, sc):
     """Steps and output intervals at this scale: the scale's, or the sweep's own where it
-    needs longer runs than the figures (the search: [scales.quick.run]); never the physics."""
+    needs other lengths than the figures ([scales.<s>.run]); never the physics."""
     own = sweep.get("scales", {}).get(scale, {}).get("run", {})
     allowed = ("steps", "snapshot_every", "thermo_every", "checkpoint_every")
     unknown = sorted(set(own) - set(allowed))
@@ -108,6 +109,21 @@ def run_length(sweep, scale, sc):
         raise SweepError(f"{sweep['dir']}/sweep.toml: scales.{scale}.run.{unknown[0]}: allowed "
                          f"{', '.join(allowed)}")
     return {k: own.get(k, sc.get(k)) for k in allowed if k in own or k in sc}
+
+
+def length_at(length, scale_dt, dt, sweep):
+    """The scale's steps and intervals for a point whose time step is `dt`: the same physical
+    durations, so that a sweep over run.dt compares runs of equal length (each a whole number
+    of steps; anything else is refused)."""
+    out = {}
+    for key, steps in length.items():
+        scaled = steps * scale_dt / dt
+        if abs(scaled - round(scaled)) > 1e-9 * scaled or round(scaled) < 1:
+            raise SweepError(f"{sweep['dir']}/sweep.toml: run.dt = {dt!r} makes run.{key} "
+                             f"{steps} x {scale_dt!r} / {dt!r} = {scaled:g} steps, not a whole "
+                             f"number: allowed time steps divide every interval of the scale")
+        out[key] = int(round(scaled))
+    return out
 
 
 def states(sweep, scale, table):
@@ -180,14 +196,11 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
     sc = scales[scale]
     sweep = load_figure(paper_dir, figure)
     template = Path(paper_dir) / TEMPLATE
-    lz = vdwgran_info(vdwgran, template, [])["scene"]["box"]["size_d"][2]
+    resolved = vdwgran_info(vdwgran, template, [])["scene"]
+    lz = resolved["box"]["size_d"][2]
     length = run_length(sweep, scale, sc)
-    base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}",
-            f"run.steps={set_text(length['steps'])}",
-            f"run.snapshot_every={set_text(length['snapshot_every'])}",
-            f"run.thermo_every={set_text(length['thermo_every'])}"]
-    if "checkpoint_every" in length:  # a long run keeps what it computed (checkpoint.h5)
-        base.append(f"run.checkpoint_every={set_text(length['checkpoint_every'])}")
+    scale_dt = sc.get("dt", resolved["run"]["dt"])
+    base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}"]
     if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
         base.append(f"run.dt={set_text(sc['dt'])}")
     fixed = sweep.get("fixed", {})
@@ -200,7 +213,10 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
     for label, shift in variants:
         points = []
         for state in states(sweep, scale, "axes" if shift is None else "hshift_axes"):
-            sets = base + [f"{k}={set_text(v)}" for k, v in state.items()]
+            dt = state.get("run.dt", fixed.get("run.dt", scale_dt))
+            steps = length_at(length, scale_dt, dt, sweep)
+            sets = (base + [f"run.{k}={set_text(v)}" for k, v in steps.items()]
+                    + [f"{k}={set_text(v)}" for k, v in state.items()])
             if shift is not None:
                 state["vdw.shift_scale"] = shift
                 sets.append(f"vdw.shift_scale={set_text(shift)}")
@@ -210,6 +226,6 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
                            "template": str(template), "sets": sets,
                            "analyze_args": analyze_args(scales, sc, sweep),
                            "particles": bool(sweep.get("particles", False)),
-                           "N": int(info["derived"]["N"]), "steps": length["steps"]})
+                           "N": int(info["derived"]["N"]), "steps": steps["steps"]})
         out[variant_name(figure, label, scale)] = points
     return out

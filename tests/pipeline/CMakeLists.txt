@@ -13,7 +13,8 @@ set(PIPELINE_CASES
     check_fails_on_altered_reference
     resume_cut_off_run
     search_listed_points
-    committed_results_current)
+    committed_results_current
+    timestep_keeps_durations)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

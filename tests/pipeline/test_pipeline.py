@@ -305,6 +305,29 @@ def search_listed_points(p):
         fail("a listed value outside the axes was not refused by name")
 
 
+def timestep_keeps_durations(p):
+    """A point that sets run.dt keeps the scale's physical durations: at SCALE=smoke (4000
+    steps of 1e-6 s, a frame every 500), dt = 2e-6 and 5e-6 s run 2000 and 800 steps with a
+    frame every 250 and 100; the ensemble plot is drawn; a dt that does not divide the scale's
+    intervals is refused by name."""
+    p.make("timestep")
+    runs = {}
+    for f in (p.data / "results" / "timestep").glob("*.json"):
+        r = json.loads(f.read_text())
+        scene = (p.data / "runs" / r["scene_hash"] / "scene.toml").read_text()
+        runs[r["state"]["run.dt"]] = (r["run"]["steps"], "snapshot_every = " +
+                                      scene.split("snapshot_every = ")[1].split()[0])
+    expect_equal("steps and frame interval per dt", runs,
+                 {2e-6: (2000, "snapshot_every = 250"), 5e-6: (800, "snapshot_every = 100")})
+    if not (p.figs / "timestep.png").exists():
+        fail("timestep.png was not drawn")
+    sweep = p.paper / "timestep" / "sweep.toml"
+    sweep.write_text(sweep.read_text().replace('"run.dt" = [2e-6, 5e-6]', '"run.dt" = [3e-6]'))
+    out = p.make("timestep", expect=2)
+    if "run.dt = 3e-06 makes run.steps 4000" not in out:
+        fail("a time step that does not divide the scale's steps was not refused by name")
+
+
 def committed_results_current(p):
     """The committed results are those of today's sweeps: a change to the paper's scene, to a
     figure's [fixed] values or to a scale that moved a committed state point's hash would make
@@ -334,10 +357,11 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  hshift_grid_and_scale_dt, reproduction_checks,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
-                                 search_listed_points, committed_results_current)}
+                                 search_listed_points, committed_results_current,
+                                 timestep_keeps_durations)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
-                    "committed_results_current"}
+                    "committed_results_current", "timestep_keeps_durations"}
 
 
 def main():

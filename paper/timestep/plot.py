@@ -1,0 +1,96 @@
+"""The time step against the crystallization: runs at each dt (colour) and seed (line style)
+from the gas. Top: the plug's crystalline fraction over time. Bottom: per observable, the
+ensemble mean of each dt with its standard error (sd / sqrt(n)), and the difference of the
+means in units of its standard error (|z| < 2: the two steps are not told apart by this
+ensemble)."""
+import math
+import textwrap
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import figlib
+
+spec, sweep, points = figlib.load()
+dts = sorted({p["run.dt"] for p in points})
+colours = {dt: plt.cm.tab10(i) for i, dt in enumerate(dts)}
+styles = ["-", "--", ":", "-."]
+
+OBSERVABLES = [  # (label, value of a run or None)
+    ("nucleation time (s)", lambda s: s["nucleation"]["time"]),
+    ("growth rate after\nit (1/s)",
+     lambda s: s["nucleation"].get("growth_rate_per_s")),
+    ("plug crystalline\nfraction (last 5 s)", lambda s: s["crystalline_fraction"]["plug"]),
+    ("largest solid\ncluster / N (last 5 s)", lambda s: s["largest_solid_cluster_fraction"]),
+    ("crystal's mean Z\n(last 5 s)", lambda s: s.get("mean_Z_crystalline")),
+]
+
+
+def ensemble(values):
+    v = np.asarray([x for x in values if x is not None], float)
+    if len(v) == 0:
+        return None
+    se = v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else math.nan
+    return {"mean": v.mean(), "se": se, "n": len(v), "missing": len(values) - len(v)}
+
+
+fig = plt.figure(figsize=(7.2, 7.6))
+gs = fig.add_gridspec(2, len(OBSERVABLES), height_ratios=[1.1, 1], hspace=0.55, wspace=0.9,
+                      left=0.09, right=0.98, top=0.94, bottom=0.12)
+ax = fig.add_subplot(gs[0, :])
+for p in sorted(points, key=lambda p: (p["run.dt"], p["run.seed"])):
+    ts = p.summary["time_series"]
+    ax.plot(ts["time"], ts["plug_crystalline_fraction"], color=colours[p["run.dt"]],
+            ls=styles[(p["run.seed"] - 1) % len(styles)], lw=1.1,
+            label=f"dt = {p['run.dt']:g} s, seed {p['run.seed']}: {p.phase}")
+pc = points[0].summary["thresholds"]["pc_crystalline_fraction"]
+ax.axhline(pc, color="0.4", lw=0.8, ls="--")
+ax.text(0.0, pc, f" PC-gas threshold {pc:g}", va="bottom", fontsize=7, color="0.3")
+ax.set(xlabel="t (s)", ylabel="plug crystalline fraction", ylim=(0, None))
+ax.grid(alpha=0.3)
+ax.legend(fontsize=6.5, ncol=2, loc="upper left")
+a = points[0].summary["parameters"]["amplitude_d"]
+ax.set_title(f"From the gas at A = {a:g} d: each time step's runs (colour), seeds (line style)",
+             loc="left")
+
+lines = []
+for k, (label, value) in enumerate(OBSERVABLES):
+    ax = fig.add_subplot(gs[1, k])
+    stats = {dt: ensemble([value(p.summary) for p in points if p["run.dt"] == dt]) for dt in dts}
+    for i, dt in enumerate(dts):
+        st = stats[dt]
+        if st is None:
+            continue
+        ax.errorbar(i, st["mean"], yerr=0 if math.isnan(st["se"]) else st["se"], marker="o",
+                    color=colours[dt], capsize=3)
+        for p in points:
+            v = value(p.summary)
+            if p["run.dt"] == dt and v is not None:
+                ax.plot(i + 0.15, v, marker=".", color=colours[dt], alpha=0.5, ls="")
+    ax.set_xticks(range(len(dts)), [f"{dt:g}" for dt in dts], fontsize=7)
+    ax.set_xlim(-0.5, len(dts) - 0.5)
+    ax.set_xlabel("dt (s)", fontsize=7)
+    ax.set_title(label, fontsize=7)
+    ax.tick_params(labelsize=7)
+    lo, hi = stats[dts[0]], stats[dts[-1]]
+    if lo and hi and lo["n"] > 1 and hi["n"] > 1:
+        z = (hi["mean"] - lo["mean"]) / math.hypot(lo["se"], hi["se"])
+        ax.text(0.5, 0.02, f"z = {z:+.1f}", transform=ax.transAxes, ha="center", fontsize=7)
+        lines.append(f"{label.replace(chr(10), ' ')}: {lo['mean']:.3g} +- {lo['se']:.2g} "
+                     f"(n = {lo['n']}) against {hi['mean']:.3g} +- {hi['se']:.2g} "
+                     f"(n = {hi['n']}), z = {z:+.1f}")
+    missing = sum(st["missing"] if st else len([p for p in points if p["run.dt"] == dt])
+                  for dt, st in stats.items())
+    if missing:
+        ax.text(0.5, 0.92, f"{missing} run(s)\nwithout a value", transform=ax.transAxes,
+                ha="center", va="top", fontsize=6, color="0.4")
+print("\n".join(lines))
+s = points[0].summary
+seconds = sorted({round(p.result["run"]["steps"] * p["run.dt"], 9) for p in points})
+note = (f"SCALE={spec['scale']}: box {' x '.join(f'{v:g}' for v in s['box_d'])} d, "
+        f"{' / '.join(f'{t:g}' for t in seconds)} s at each dt; dots: single runs; error bars: standard error of the mean; z: difference "
+        f"of the means over its standard error; simulator "
+        + ", ".join(sorted({str(p.result['run']['simulator']['commit'])[:10] for p in points})))
+fig.text(0.995, 0.003, textwrap.fill(note, 110), ha="right", va="bottom", fontsize=6,
+         color="0.4", multialignment="right")
+figlib.save(fig, spec)
