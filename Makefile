@@ -13,7 +13,7 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
   python3-numpy python3-scipy hdf5-tools clang-14 libclang-rt-14-dev python3-ase python3-mdanalysis
 
-.PHONY: all deps build test demo help clean bench speed-vs-error
+.PHONY: all deps build test demo help clean bench bench-peer peer-deps speed-vs-error
 all: build
 
 # $(call install_missing,PACKAGES): installs those of the Debian packages that are missing
@@ -44,8 +44,21 @@ clean:
 
 # ns per particle-step of the benchmark scenes, 1 and 2 threads (medians of BENCH_REPS runs).
 BENCH_REPS ?= 5
+BENCH_ONLY ?=
 bench: build
-	$(PYTHON) bench/report.py $(BUILD)/bench/bench_step $(BENCH_REPS)
+	$(PYTHON) bench/report.py $(BUILD)/bench/bench_step $(BENCH_REPS) '$(BENCH_ONLY)'
+
+# The bench scenes (the two dilute gases and the coexistence state) in vdwgran and in Debian's
+# LAMMPS with the same model, one core (BENCH_CORE), medians of BENCH_REPS runs, and the ratio;
+# PEER_CHECK=1 first compares the two models (restitutions, 200 steps of the coexistence state).
+BENCH_CORE ?= 0
+PEER_CHECK ?=
+peer-deps:
+	@dpkg-query -W -f='$${Status}\n' lammps 2>/dev/null | grep -q '^install ok installed' || { \
+	  echo "installing: lammps"; SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq lammps; }
+bench-peer: build peer-deps
+	$(PYTHON) bench/peer.py --build $(BUILD) --reps $(BENCH_REPS) --core $(BENCH_CORE) $(if $(PEER_CHECK),--check)
 
 # Error against cost for dt = 5e-7 .. 2e-5 s and both vdW laws (about 15 minutes here).
 speed-vs-error: build
@@ -75,10 +88,11 @@ help:
 	@echo "make demo                 install, build, rebuild one figure at the default scale"
 	@echo "make test                 install, build, run all tests (CTest)"
 	@echo "make bench                ns per particle-step of the benchmark scenes, 1 and 2 threads"
+	@echo "make bench-peer           the bench scenes in vdwgran and LAMMPS (same model), one core, and the ratio"
 	@echo "make speed-vs-error       error against cost for dt 5e-7 .. 2e-5 s -> paper/figures/speed_vs_error.png"
 	@echo "make paraview-check       ParaView (headless) opens a short run's XDMF sidecar -> $(BUILD)/paraview-run/snapshot.png"
 	@echo "make build | deps | clean"
-	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS"
+	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS, BENCH_ONLY (make bench), BENCH_CORE, PEER_CHECK=1 (make bench-peer)"
 	@$(MAKE) --no-print-directory pipeline-help 2>/dev/null || true
 	@$(MAKE) --no-print-directory slurm-help 2>/dev/null || true
 

@@ -4,3 +4,5 @@ add_executable(bench_step bench_step.cpp)
 target_link_libraries(bench_step PRIVATE vdwgran_sim benchmark::benchmark Threads::Threads)
 add_executable(speed_vs_error speed_vs_error.cpp)
 target_link_libraries(speed_vs_error PRIVATE vdwgran_sim)
+# The benchmark scenes read bench/coexistence_state.txt from the source tree.
+target_compile_definitions(bench_step PRIVATE VDWGRAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,7 +4,8 @@
 //   build/bench/bench_step --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Scenes: the paper box (160 x 20 x 18.5 d) at dt = 1e-6 s with the dilute initial gas at
 // phi = 0.10 (N = 11,306) and 0.20 (N = 22,613), and a dense state: an FCC block holding 80%
-// of the particles at phi = 0.20 plus gas (built with init.mode = "explicit").
+// of the particles at phi = 0.20 plus gas (built with init.mode = "explicit"), and a real
+// coexistence state (bench/coexistence_state.txt: a plug in a hot gas, 40 x 10 x 18.5 d).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -43,7 +44,8 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
   const double neighbours = t1.neighbours - t0.neighbours, integration = t1.integration - t0.integration;
   const double all = pairs + particles + neighbours + integration;
   st.counters["share_pairs"] = pairs / all;
-  st.counters["share_walls_integration"] = (particles + integration) / all;
+  st.counters["share_particles"] = particles / all;  // incidence sums, wall forces, kicks and drift
+  st.counters["share_other"] = integration / all;     // wall positions, books
   st.counters["share_neighbours"] = neighbours / all;
   // The threads' mean busy time in the fused force passes over the busiest one's (1: even).
   st.counters["thread_balance"] = (t1.mean_thread - t0.mean_thread) / (t1.busiest_thread - t0.busiest_thread);
@@ -118,6 +120,8 @@ void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilut
 void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
 void BM_AmorphousPlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02)); }
 
+void BM_Coexistence020(benchmark::State& st) { run_steps(st, vdwgran::bench::coexistence()); }
+
 void BM_TwoRunsDiluteGas010(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_TwoRunsDiluteGas020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_TwoRunsDensePlug020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dense_plug(0.20)); }
@@ -125,25 +129,31 @@ void BM_TwoRunsAmorphousPlug020(benchmark::State& st) {
   run_two_at_once(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
 }
 
+void BM_TwoRunsCoexistence020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::coexistence()); }
+
 void BM_AlternatingDiluteGas010(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_AlternatingDiluteGas020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_AlternatingDensePlug020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dense_plug(0.20)); }
 void BM_AlternatingAmorphousPlug020(benchmark::State& st) {
   run_alternating(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
 }
+void BM_AlternatingCoexistence020(benchmark::State& st) { run_alternating(st, vdwgran::bench::coexistence()); }
 
 BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AmorphousPlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Coexistence020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AlternatingDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AlternatingDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AlternatingDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_AlternatingAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_AlternatingCoexistence020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_TwoRunsAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_TwoRunsCoexistence020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

@@ -20,15 +20,18 @@ import json
 import subprocess
 import sys
 
-PEER = {"DiluteGas010": 33.0, "DiluteGas020": 53.0}
+PEER = {"DiluteGas010": 33.0, "DiluteGas020": 53.0}  # make bench-peer measures them afresh
 TARGET = {"DiluteGas010": 11.0, "DiluteGas020": 18.0}
 LABEL = {"DiluteGas010": "dilute gas phi=0.10", "DiluteGas020": "dilute gas phi=0.20",
-         "DensePlug020": "dense FCC plug phi=0.20", "AmorphousPlug020": "amorphous plug phi=0.20"}
+         "DensePlug020": "dense FCC plug phi=0.20", "AmorphousPlug020": "amorphous plug phi=0.20",
+         "Coexistence020": "coexistence phi=0.20"}
 
 
 def main():
     exe, reps = sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "5"
+    only = sys.argv[3] if len(sys.argv) > 3 else ""  # a regular expression of scene names
     out = subprocess.run([exe, f"--benchmark_repetitions={reps}", "--benchmark_format=json",
+                          f"--benchmark_filter={only or '.'}",
                           "--benchmark_report_aggregates_only=false", "--benchmark_enable_random_interleaving=true"],
                          check=True, capture_output=True, text=True).stdout
     runs = json.loads(out)["benchmarks"]
@@ -44,7 +47,8 @@ def main():
         return xs[len(xs) // 2] if len(xs) % 2 else 0.5 * (xs[len(xs) // 2 - 1] + xs[len(xs) // 2])
 
     print(f"{'scene':26s} {'N':>6s} {'ns/ps 1t':>9s} {'ns/ps 2t':>9s} {'2t x':>5s} {'target':>7s} {'peer':>5s}"
-          f" {'(medians)':>9s} {'2 runs x':>8s} {'rebuild/1k':>10s} {'pairs':>6s} {'walls+int':>9s} {'nbr':>5s} {'2t balance':>10s}")
+          f" {'(medians)':>9s} {'2 runs x':>8s} {'rebuild/1k':>10s} {'pairs':>6s} {'particles':>9s} {'nbr':>5s} {'other':>5s}"
+          f" {'2t balance':>10s}")
     uneven = []
     for name in LABEL:
         one, two = table.get((name, 1), []), table.get((name, 2), [])
@@ -63,10 +67,13 @@ def main():
         print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {speedup:5.2f} "
               f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
-              f"{100 * pick('share_walls_integration'):8.0f}% {100 * pick('share_neighbours'):4.0f}% {balance:10.2f}")
+              f"{100 * pick('share_particles'):8.0f}% {100 * pick('share_neighbours'):4.0f}% "
+              f"{100 * pick('share_other'):4.0f}% {balance:10.2f}")
     print(f"(medians of {reps} repetitions in random order; output: none on steps that write nothing;"
           f" 2t x: 1 and 2 threads alternated every 100 steps in one run; (medians): ns/ps 1t over 2t;"
-          f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x)")
+          f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x; shares of one thread's time:"
+          f" pairs = the pair loop, particles = incidence sums, wall forces, kicks and drift,"
+          f" nbr = neighbour rebuilds, other = wall positions and books)")
     if uneven:
         print("uneven cores: of two 1-thread runs at once, one took longer than the other by (median) "
               + ", ".join(uneven) + "; the 2-thread numbers of those scenes are below a quiet machine's")

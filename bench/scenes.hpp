@@ -1,7 +1,9 @@
 // The benchmark scenes, shared by the benchmarks and `make bench`.
 #pragma once
 #include <cmath>
+#include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "sim/scene.hpp"
@@ -64,6 +66,39 @@ inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
   os << "[drive]\namplitude_d = 0.5\n[init]\nmode = \"explicit\"\npositions_d = [" << pos.str()
      << "]\nvelocities = [" << vel.str() << "]\n[run]\nthermo_every = 1000\nsnapshot_every = 1000000\n";
   return parse_scene_text(os.str(), "<bench dense plug>");
+}
+
+// A real coexistence state: the last frame (t = 30 s, a whole number of drive periods, so the
+// walls are where a run from t = 0 puts them) of a 30 s run at phi = 0.20, A = 0.55 d,
+// H_shift/H = 3.125e5 in the 40 x 10 x 18.5 d box (N = 2827: a partly crystalline plug in a hot
+// gas), continued at that run's dt and skin. bench/coexistence_state.txt (written by
+// bench/make_coexistence_state.py) holds the scene keys it copies and, per particle, x y z in d
+// and vx vy vz in m/s.
+inline std::string coexistence_state_path() { return VDWGRAN_SOURCE_DIR "/bench/coexistence_state.txt"; }
+
+inline Scene coexistence(long steps = 1000) {
+  std::ifstream in(coexistence_state_path());
+  if (!in) throw std::runtime_error("cannot read " + coexistence_state_path());
+  std::ostringstream pos, vel, keys;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("# ", 0) == 0 && line.find(" = ") != std::string::npos) {
+      keys << line.substr(2) << "\n";  // "table.key = value": a dotted key of TOML
+      continue;
+    }
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    std::string q[6];
+    for (auto& v : q) row >> v;
+    pos << (n ? ",\n" : "") << "[" << q[0] << ", " << q[1] << ", " << q[2] << "]";
+    vel << (n ? ",\n" : "") << "[" << q[3] << ", " << q[4] << ", " << q[5] << "]";
+    ++n;
+  }
+  std::ostringstream os;
+  os << keys.str() << "init.mode = \"explicit\"\ninit.positions_d = [" << pos.str() << "]\ninit.velocities = ["
+     << vel.str() << "]\nrun.steps = " << steps << "\nrun.thermo_every = 1000\nrun.snapshot_every = 1000000\n";
+  return parse_scene_text(os.str(), "<bench coexistence state>");
 }
 
 }  // namespace vdwgran::bench
