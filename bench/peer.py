@@ -10,7 +10,9 @@ The same model written for LAMMPS (29 Sep 2021, Debian 12's `lammps`), in SI uni
   - van der Waals (Eq. 4 or 3) as pair table (hybrid/overlay), linear in r^2 on a grid that
     LAMMPS takes as it is (RSQ spacing, as many points as pair_style table asks, rhi = the
     cutoff: no spline through the jump of the force at contact), with r = d on the grid: zero
-    force for r <= d, the law above;
+    force for r <= d, the law above; 10001 points from 0.9 d (--table-points): the jump is a
+    ramp over 4e-5 d, and the table fits in L2 (98401 points agree 3x closer in --check and
+    cost LAMMPS more);
   - the walls: fix wall/gran hooke zplane with wiggle z A 1/nu (both walls move together as
     z_w = A sin(2 pi nu t), the phase set by the step count), gamma_n = gamma_wall / m
     (wall/gran's m_eff is m);
@@ -82,10 +84,13 @@ def initial_state(vdwgran, scene_path, work):
         return f["particles/all/position/value"][0], f["particles/all/velocity/value"][0]
 
 
-def vdw_table(path, scene, derived, points=98401):
+TABLE_POINTS = 10001  # --table-points: 400 kB of table, in L2; 2001 parts the positions by 8x more
+
+
+def vdw_table(path, scene, derived, points):
     """Eq. (4) (or 3) on an r^2 grid with r = d a grid point: LAMMPS uses it unsplined."""
     d, hc = scene["particles"]["diameter"], derived["cutoff"]
-    rhi2, lo2 = (d + hc) ** 2, (0.8 * d) ** 2
+    rhi2, lo2 = (d + hc) ** 2, (0.9 * d) ** 2  # overlaps stay far below 0.1 d
     above = round((points - 1) * (rhi2 - d * d) / (rhi2 - lo2))  # grid steps above d^2
     step = (rhi2 - d * d) / above
     below = points - 1 - above
@@ -132,8 +137,8 @@ def lammps_input(work, name, scene, derived, pos, vel, steps, warm=200, thermo=1
     kn = scene["contact"]["stiffness"]
     gamma_pair, gamma_wall = derived["gamma_pair"] / (0.5 * m), derived["gamma_wall"] / m
     table = os.path.join(work, f"{name}.table")
-    cut = vdw_table(table, scene, derived)
-    pair = (f"pair_style hybrid/overlay gran/hooke {kn!r} 0.0 {gamma_pair!r} 0.0 0.0 0 table linear 98401\n"
+    cut = vdw_table(table, scene, derived, TABLE_POINTS)
+    pair = (f"pair_style hybrid/overlay gran/hooke {kn!r} 0.0 {gamma_pair!r} 0.0 0.0 0 table linear {TABLE_POINTS}\n"
             f"pair_coeff * * gran/hooke\npair_coeff * * table {table} VDW {cut!r}\n") if vdw else \
         f"pair_style gran/hooke {kn!r} 0.0 {gamma_pair!r} 0.0 0.0 0\npair_coeff * *\n"
     # wall/gran's wiggle puts the walls at lo + A - A cos(omega (step - step0) dt), step0 the step
@@ -254,7 +259,9 @@ def main():
     ap.add_argument("--core", type=int, default=0)
     ap.add_argument("--only", default="", help="regular expression of scene names")
     ap.add_argument("--check", action="store_true", help="compare the two models first")
+    ap.add_argument("--table-points", type=int, default=TABLE_POINTS, help="points of LAMMPS's vdW table")
     args = ap.parse_args()
+    globals()["TABLE_POINTS"] = args.table_points
     vdwgran, bench_step = os.path.join(args.build, "vdwgran"), os.path.join(args.build, "bench", "bench_step")
     work = tempfile.mkdtemp(prefix="vdwgran-peer-")
     try:
