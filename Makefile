@@ -54,9 +54,7 @@ bench: build
 BENCH_CORE ?= 0
 PEER_CHECK ?=
 peer-deps:
-	@dpkg-query -W -f='$${Status}\n' lammps 2>/dev/null | grep -q '^install ok installed' || { \
-	  echo "installing: lammps"; SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq lammps; }
+	$(call install_missing,lammps)
 bench-peer: build peer-deps
 	$(PYTHON) bench/peer.py --build $(BUILD) --reps $(BENCH_REPS) --core $(BENCH_CORE) $(if $(PEER_CHECK),--check)
 
