@@ -1,8 +1,8 @@
 """The time step against the crystallization: runs at each dt (colour) and seed (line style)
 from the gas. Top: the plug's crystalline fraction over time. Bottom: per observable, the
-ensemble mean of each dt with its standard error (sd / sqrt(n)), and the difference of the
-means in units of its standard error (|z| < 2: the two steps are not told apart by this
-ensemble)."""
+ensemble mean of each dt with its standard error (sd / sqrt(n)), and z, the difference of each
+dt's mean from that of the reference step (sweep.toml [plot]) over its standard error (|z| < 2:
+the two steps are not told apart by these ensembles)."""
 import math
 import textwrap
 
@@ -13,6 +13,7 @@ import figlib
 
 spec, sweep, points = figlib.load()
 dts = sorted({p["run.dt"] for p in points})
+reference = sweep["plot"]["reference_dt"]
 colours = {dt: plt.cm.tab10(i) for i, dt in enumerate(dts)}
 styles = ["-", "--", ":", "-."]
 
@@ -72,13 +73,16 @@ for k, (label, value) in enumerate(OBSERVABLES):
     ax.set_xlabel("dt (s)", fontsize=7)
     ax.set_title(label, fontsize=7)
     ax.tick_params(labelsize=7)
-    lo, hi = stats[dts[0]], stats[dts[-1]]
-    if lo and hi and lo["n"] > 1 and hi["n"] > 1:
-        z = (hi["mean"] - lo["mean"]) / math.hypot(lo["se"], hi["se"])
-        ax.text(0.5, 0.02, f"z = {z:+.1f}", transform=ax.transAxes, ha="center", fontsize=7)
-        lines.append(f"{label.replace(chr(10), ' ')}: {lo['mean']:.3g} +- {lo['se']:.2g} "
-                     f"(n = {lo['n']}) against {hi['mean']:.3g} +- {hi['se']:.2g} "
-                     f"(n = {hi['n']}), z = {z:+.1f}")
+    ref = stats.get(reference)
+    for i, dt in enumerate(dts):
+        st = stats[dt]
+        if dt == reference or not (ref and st and ref["n"] > 1 and st["n"] > 1):
+            continue
+        z = (st["mean"] - ref["mean"]) / math.hypot(ref["se"], st["se"])
+        ax.text(i, ax.get_ylim()[0], f"z={z:+.1f}", ha="center", va="bottom", fontsize=6.5)
+        lines.append(f"{label.replace(chr(10), ' ')}: dt = {reference:g} s {ref['mean']:.3g} "
+                     f"+- {ref['se']:.2g} (n = {ref['n']}), dt = {dt:g} s {st['mean']:.3g} +- "
+                     f"{st['se']:.2g} (n = {st['n']}), z = {z:+.1f}")
     missing = sum(st["missing"] if st else len([p for p in points if p["run.dt"] == dt])
                   for dt, st in stats.items())
     if missing:
