@@ -322,7 +322,12 @@ def timestep_keeps_durations(p):
     if not (p.figs / "timestep.png").exists():
         fail("timestep.png was not drawn")
     sweep = p.paper / "timestep" / "sweep.toml"
-    sweep.write_text(sweep.read_text().replace('"run.dt" = [2e-6, 5e-6]', '"run.dt" = [3e-6]'))
+    text = sweep.read_text().replace('"run.dt" = [1e-6, 2e-6, 5e-6]', '"run.dt" = [3e-6]')
+    text = text.replace('"run.dt" = [2e-6, 5e-6]', '"run.dt" = [3e-6]')
+    text = "\n".join(line for line in text.splitlines()
+                     if not line.startswith(('[[points]]', '"run.dt" = ', '"run.seed" = '))
+                     or line.startswith('"run.dt" = [') or line.startswith('"run.seed" = ['))
+    sweep.write_text(text + "\n")
     out = p.make("timestep", expect=2)
     if "run.dt = 3e-06 makes run.steps 4000" not in out:
         fail("a time step that does not divide the scale's steps was not refused by name")
