@@ -7,6 +7,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <tuple>
+#include <cerrno>
+#include <cstring>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "analysis/fit.hpp"
 #include "analysis/h5md_io.hpp"
@@ -43,6 +48,68 @@ void require(bool ok, const std::string& option, double value, const std::string
     char buffer[64];
     std::snprintf(buffer, sizeof buffer, "%g", value);
     throw InputError(option + " = " + buffer + " is not allowed (" + allowed + ")");
+  }
+}
+
+// The most bins a histogram over space may have (g(r), the x profile): more is a typo in an
+// option, and the memory would grow without bound.
+constexpr double kMaxBins = 1e6;
+
+// Positions farther than this many box lengths from the box are damaged data (wrapping them
+// would keep no significant digit); unwrapped trajectories stay far inside.
+constexpr double kMaxBoxLengthsAway = 1000.0;
+
+std::string number(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
+
+// A box less than a particle across holds no particle: a unit or --diameter mistake.
+void check_box(const Box& box, const std::string& path, std::size_t frame, double diameter) {
+  for (int k = 0; k < 3; ++k) {
+    if (!(box.length[k] > 1.0) || !std::isfinite(box.length[k])) {
+      throw InputError(path + ": frame " + std::to_string(frame) + ": box edge " +
+                       std::string(1, "xyz"[k]) + " is " + number(box.length[k]) + " d (" +
+                       number(box.length[k] * diameter) + " / diameter " + number(diameter) +
+                       "); allowed: more than one particle diameter and finite (check --diameter "
+                       "and the units of the file)");
+    }
+  }
+}
+
+void check_position(const Vec3& p, const Box& box, const std::string& path, std::size_t frame,
+                    std::size_t i) {
+  for (int k = 0; k < 3; ++k) {
+    const double away = std::max(-p[k], p[k] - box.length[k]) / box.length[k];
+    if (!std::isfinite(p[k]) || away > kMaxBoxLengthsAway) {
+      throw InputError(path + ": frame " + std::to_string(frame) + " particle " +
+                       std::to_string(i) + " has " + std::string(1, "xyz"[k]) + " = " +
+                       number(p[k]) + " d, box edge " + number(box.length[k]) +
+                       " d (allowed: finite, within " + number(kMaxBoxLengthsAway) +
+                       " box lengths of the box)");
+    }
+  }
+}
+
+// Two particles at the same point: damaged data (and a neighbour search without end when many
+// pile up, as unwritten frames read as zeros do).
+void check_distinct(const Positions& positions, const std::string& path, std::size_t frame) {
+  std::vector<std::size_t> order(positions.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto key = [&](std::size_t i) {
+    return std::tuple(positions[i].x, positions[i].y, positions[i].z);
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    if (key(order[k]) == key(order[k - 1])) {
+      const std::size_t a = std::min(order[k], order[k - 1]), b = std::max(order[k], order[k - 1]);
+      throw InputError(path + ": frame " + std::to_string(frame) + ": particles " +
+                       std::to_string(a) + " and " + std::to_string(b) +
+                       " are at the same position (" + number(positions[a].x) + ", " +
+                       number(positions[a].y) + ", " + number(positions[a].z) +
+                       " d); a trajectory's particles are distinct");
+    }
   }
 }
 
@@ -87,16 +154,57 @@ std::vector<double> centred(const std::vector<double>& p) {
   return out;
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string part = path + ".part";
-  {
-    std::ofstream out(part, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError(path + ": cannot write (check the directory exists and is writable)");
-    out << text;
-    if (!out) throw InputError(path + ": write failed");
+std::string reason() { return std::strerror(errno); }
+
+// Writes text to path (a temporary name of the caller's), with the reason when it fails.
+void write_text(const std::string& path, const std::string& text) {
+  std::FILE* out = std::fopen(path.c_str(), "wb");
+  if (out == nullptr) throw OutputError("cannot write " + path + ": " + reason());
+  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
+  const std::string why = written ? "" : reason();
+  const bool flushed = std::fflush(out) == 0 && fsync(fileno(out)) == 0;
+  const std::string why_flush = flushed ? "" : reason();
+  std::fclose(out);
+  if (!written || !flushed) {
+    std::remove(path.c_str());
+    throw OutputError("cannot write " + path + ": " + (written ? why_flush : why));
   }
-  fs::rename(part, path);
+}
+
+// A summary.json written by `vdwgran analyze` (its "creator"), which a new one may replace.
+bool is_summary_file(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (std::uintmax_t(1) << 30)) return false;
+  std::ifstream in(path, std::ios::binary);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() && j.value("creator", std::string()) == "vdwgran analyze";
+}
+
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+// Refuses outputs that would replace the input, each other, or any file that is not an
+// earlier output of `vdwgran analyze` (a trajectory, a checkpoint, a scene...).
+void check_outputs(const fs::path& input, const fs::path& analysis, const fs::path& summary,
+                   const AnalyzeRequest& q) {
+  const std::string a = "-o " + (q.output.empty() ? analysis.string() : q.output);
+  const std::string s = "--summary " + (q.summary.empty() ? summary.string() : q.summary);
+  if (same_file(analysis, input)) throw InputError(a + " would overwrite the input " + input.string());
+  if (same_file(summary, input)) throw InputError(s + " would overwrite the input " + input.string());
+  if (same_file(analysis, summary))
+    throw InputError(s + " is the analysis file " + analysis.string() +
+                     " too (allowed: two different files)");
+  std::error_code ec;
+  if (fs::exists(analysis, ec) && !is_analysis_file(analysis.string()))
+    throw InputError(a + ": " + analysis.string() +
+                     " exists and is not an analysis.h5 written by vdwgran analyze; refusing to "
+                     "replace it (name another file or directory)");
+  if (fs::exists(summary, ec) && !is_summary_file(summary))
+    throw InputError(s + ": " + summary.string() +
+                     " exists and is not a summary.json written by vdwgran analyze; refusing to "
+                     "replace it (name another file)");
 }
 
 }  // namespace
@@ -173,6 +281,13 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
                      std::to_string(diameter));
   }
   if (stride == 0) throw InputError("--stride must be >= 1, got 0");
+  const int walled = !hd.periodic[0] + !hd.periodic[1] + !hd.periodic[2];
+  if (walled > 1) {
+    throw InputError(hd.path + ": /particles/" + hd.group + "/box boundary is [" + hd.boundary[0] +
+                     ", " + hd.boundary[1] + ", " + hd.boundary[2] +
+                     "]; the analysis (slab g(r), local phi) allows at most one \"none\" "
+                     "(walled) direction");
+  }
 
   AnalysisReport r;
   r.input_path = hd.path;
@@ -199,18 +314,24 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
       box.length[k] = edges[k] / diameter;
       box.periodic[k] = hd.periodic[k];
     }
+    check_box(box, hd.path, frame, diameter);
     const std::vector<double> raw = reader.positions(frame);
     for (std::size_t i = 0; i < hd.n_particles; ++i) {
       const Vec3 p{raw[3 * i] / diameter, raw[3 * i + 1] / diameter, raw[3 * i + 2] / diameter};
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
-        throw InputError(hd.path + ": frame " + std::to_string(frame) + " particle " +
-                         std::to_string(i) + " has a non-finite position");
-      }
+      check_position(p, box, hd.path, frame, i);
       positions[i] = box.wrap(p);
     }
+    check_distinct(positions, hd.path, frame);
+    require(box.length[0] / options.phase.profile_bin_d <= kMaxBins, "--profile-bin",
+            options.phase.profile_bin_d,
+            "at most " + std::to_string(kMaxBins) + " bins across the box, Lx = " +
+                std::to_string(box.length[0]) + " d");
     if (!rdf && options.rdf_r_max_d > 0.0) {
       r.rdf_r_max_used =
           std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
+      require(r.rdf_r_max_used / options.rdf_dr_d <= kMaxBins, "--rdf-dr", options.rdf_dr_d,
+              "at most " + std::to_string(kMaxBins) + " bins up to r_max = " +
+                  std::to_string(r.rdf_r_max_used) + " d");
       rdf.emplace(r.rdf_r_max_used, options.rdf_dr_d);
       r.rdf_r_max_used = rdf->r_max();
     }
@@ -375,7 +496,9 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   } else if (fs::path(q.output).extension() == ".h5") {
     analysis_path = q.output;
   } else {
-    fs::create_directories(q.output);
+    std::error_code ec;
+    fs::create_directories(q.output, ec);
+    if (ec) throw OutputError("-o " + q.output + ": cannot create the directory: " + ec.message());
     analysis_path = fs::path(q.output) / "analysis.h5";
   }
   if (analysis_path.has_parent_path() && !fs::is_directory(analysis_path.parent_path())) {
@@ -384,9 +507,7 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   }
   const fs::path summary_path =
       q.summary.empty() ? analysis_path.parent_path() / "summary.json" : fs::path(q.summary);
-  if (fs::weakly_canonical(analysis_path) == fs::weakly_canonical(input)) {
-    throw InputError("-o " + analysis_path.string() + " would overwrite the input");
-  }
+  check_outputs(input, analysis_path, summary_path, q);
 
   H5mdReader reader(input.string(), q.group);
   const TrajectoryHeader& hd = reader.header();
@@ -413,10 +534,26 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   out.report =
       analyze_trajectory(reader, q.options, range, average, q.stride, diameter, source);
 
+  // Both files are complete under temporary names before either is renamed: a failure leaves
+  // the old pair (or none), never a new analysis beside an old summary.
   const std::string part = analysis_path.string() + ".part";
-  write_analysis_h5(part, out.report);
-  fs::rename(part, analysis_path);
-  write_text_atomically(summary_path.string(), summary_json(out.report).dump(1) + "\n");
+  const std::string summary_part = summary_path.string() + ".part";
+  try {
+    write_analysis_h5(part, out.report);
+    write_text(summary_part, summary_json(out.report).dump(1) + "\n");
+  } catch (...) {
+    std::remove(part.c_str());
+    std::remove(summary_part.c_str());
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(part, analysis_path, ec);
+  if (!ec) fs::rename(summary_part, summary_path, ec);
+  if (ec) {
+    std::remove(part.c_str());
+    std::remove(summary_part.c_str());
+    throw OutputError("cannot rename " + part + " or " + summary_part + " into place: " + ec.message());
+  }
   out.analysis_path = analysis_path.string();
   out.summary_path = summary_path.string();
   return out;

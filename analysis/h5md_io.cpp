@@ -4,6 +4,9 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cerrno>
 #include <cstring>
 #include <functional>
 #include <sstream>
@@ -30,6 +33,12 @@ class Id {
   ~Id() { reset(); }
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
+  // Closes now and says whether the close succeeded (for a file: every byte written).
+  herr_t close() {
+    const herr_t status = id_ >= 0 && close_ != nullptr ? close_(id_) : 0;
+    id_ = -1;
+    return status;
+  }
 
  private:
   void reset() {
@@ -40,20 +49,34 @@ class Id {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
+// As many particles as a scene may hold (particles.count): more would not fit in memory.
+constexpr std::size_t kMaxParticles = 100000000;
+
 [[noreturn]] void fail(const std::string& file, const std::string& message) {
   throw InputError(file + ": " + message);
 }
 
-// True if every component of the relative path exists below loc.
-bool exists(hid_t loc, const std::string& path) {
+[[noreturn]] void damaged(const std::string& file, const std::string& path) {
+  fail(file, "cannot read /" + path +
+                 ": the file is damaged (HDF5 cannot read its structure there; an intact "
+                 "trajectory has it)");
+}
+
+// True if every component of the relative path exists below loc; a link HDF5 cannot read
+// (damaged metadata) is an error, not an absence.
+bool exists(const std::string& file, hid_t loc, const std::string& path) {
   std::string prefix;
   std::stringstream parts(path);
   std::string part;
   while (std::getline(parts, part, '/')) {
     if (part.empty()) continue;
     prefix += (prefix.empty() ? "" : "/") + part;
-    if (H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
-    if (H5Oexists_by_name(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    const htri_t link = H5Lexists(loc, prefix.c_str(), H5P_DEFAULT);
+    if (link < 0) damaged(file, prefix);
+    if (link == 0) return false;
+    const htri_t object = H5Oexists_by_name(loc, prefix.c_str(), H5P_DEFAULT);
+    if (object < 0) damaged(file, prefix);
+    if (object == 0) return false;
   }
   return true;
 }
@@ -62,16 +85,19 @@ Id open_object(hid_t loc, const std::string& path) {
   return Id(H5Oopen(loc, path.c_str(), H5P_DEFAULT), H5Oclose);
 }
 
-bool is_group(hid_t loc, const std::string& path) {
-  if (!exists(loc, path)) return false;
+H5I_type_t type_of(const std::string& file, hid_t loc, const std::string& path) {
+  if (!exists(file, loc, path)) return H5I_BADID;
   Id o = open_object(loc, path);
-  return o.valid() && H5Iget_type(o.get()) == H5I_GROUP;
+  if (!o.valid()) damaged(file, path);
+  return H5Iget_type(o.get());
 }
 
-bool is_dataset(hid_t loc, const std::string& path) {
-  if (!exists(loc, path)) return false;
-  Id o = open_object(loc, path);
-  return o.valid() && H5Iget_type(o.get()) == H5I_DATASET;
+bool is_group(const std::string& file, hid_t loc, const std::string& path) {
+  return type_of(file, loc, path) == H5I_GROUP;
+}
+
+bool is_dataset(const std::string& file, hid_t loc, const std::string& path) {
+  return type_of(file, loc, path) == H5I_DATASET;
 }
 
 std::vector<hsize_t> dims_of(hid_t dataset) {
@@ -175,10 +201,18 @@ template <class T>
 std::vector<T> read_time_axis(const std::string& file, hid_t loc, const std::string& path,
                               std::size_t n) {
   Id d(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) damaged(file, path);
+  Id space(H5Dget_space(d.get()), H5Sclose);
+  if (H5Sget_simple_extent_type(space.get()) != H5S_SIMPLE &&
+      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR) {
+    fail(file, "dataset /" + path + " holds no values (an empty, null dataspace); expected [" +
+                   std::to_string(n) + "] (one entry per frame) or a scalar increment");
+  }
   const std::vector<hsize_t> dims = dims_of(d.get());
   std::vector<T> out(n);
   if (dims.empty()) {
     const std::vector<double> inc = read_doubles(file, loc, path);
+    if (inc.size() != 1) fail(file, "dataset /" + path + " is not a single scalar increment");
     const auto offset = read_numeric_attribute(d.get(), "offset");
     const double o = offset ? (*offset)[0] : 0.0;
     for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<T>(o + inc[0] * double(i));
@@ -218,14 +252,14 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   if (!h_->file.valid()) fail(path, "cannot open as HDF5");
   const hid_t f = h_->file.get();
 
-  if (!is_group(f, "h5md")) fail(path, "is not an H5MD file: no /h5md group");
+  if (!is_group(path, f, "h5md")) fail(path, "is not an H5MD file: no /h5md group");
   {
     Id h5md = open_object(f, "h5md");
     const auto version = read_numeric_attribute(h5md.get(), "version");
     if (!version || version->size() != 2 || (*version)[0] != 1.0) {
       fail(path, "/h5md attribute version must be int[2] {1, x} (H5MD 1.x)");
     }
-    if (is_group(f, "h5md/creator")) {
+    if (is_group(path, f, "h5md/creator")) {
       Id creator = open_object(f, "h5md/creator");
       const auto name = read_string_attribute(creator.get(), "name");
       const auto ver = read_string_attribute(creator.get(), "version");
@@ -235,17 +269,17 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   }
 
   const std::string particles = "particles/" + group;
-  if (!is_group(f, particles)) fail(path, "no particle group /" + particles);
+  if (!is_group(path, f, particles)) fail(path, "no particle group /" + particles);
   const std::string position = particles + "/position";
-  if (is_group(f, position)) {
+  if (is_group(path, f, position)) {
     h_->position_value = position + "/value";
-  } else if (is_dataset(f, position)) {
+  } else if (is_dataset(path, f, position)) {
     h_->position_value = position;  // time-independent positions: one frame
     h_->position_time_series = false;
   } else {
     fail(path, "missing dataset /" + position + "/value (positions)");
   }
-  if (!is_dataset(f, h_->position_value)) {
+  if (!is_dataset(path, f, h_->position_value)) {
     fail(path, "missing dataset /" + h_->position_value + " (positions)");
   }
   {
@@ -263,11 +297,15 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   }
   if (hd.n_frames == 0) fail(path, "dataset /" + h_->position_value + " has no frames");
   if (hd.n_particles == 0) fail(path, "dataset /" + h_->position_value + " has no particles");
+  if (hd.n_particles > kMaxParticles) {
+    fail(path, "dataset /" + h_->position_value + " declares " + std::to_string(hd.n_particles) +
+                   " particles (allowed: at most " + std::to_string(kMaxParticles) + ")");
+  }
 
   if (h_->position_time_series) {
-    if (!is_dataset(f, position + "/step")) fail(path, "missing dataset /" + position + "/step");
+    if (!is_dataset(path, f, position + "/step")) fail(path, "missing dataset /" + position + "/step");
     hd.steps = read_time_axis<std::int64_t>(path, f, position + "/step", hd.n_frames);
-    if (is_dataset(f, position + "/time")) {
+    if (is_dataset(path, f, position + "/time")) {
       hd.times = read_time_axis<double>(path, f, position + "/time", hd.n_frames);
     }
   } else {
@@ -276,7 +314,7 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
 
   // The box: dimension 3, boundary per direction, edges fixed or a time series.
   const std::string box = particles + "/box";
-  if (!is_group(f, box)) fail(path, "missing group /" + box);
+  if (!is_group(path, f, box)) fail(path, "missing group /" + box);
   {
     Id b = open_object(f, box);
     const auto dimension = read_numeric_attribute(b.get(), "dimension");
@@ -302,14 +340,16 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   auto check_edges = [&](const std::vector<double>& v, std::size_t offset, const std::string& p) {
     std::array<double, 3> e{v[offset], v[offset + 1], v[offset + 2]};
     for (int k = 0; k < 3; ++k) {
-      if (!(e[k] > 0.0)) {
-        fail(path, "/" + p + " edge " + std::to_string(k) + " is " + std::to_string(e[k]) +
-                       ", must be > 0");
+      if (!(e[k] > 0.0) || !std::isfinite(e[k])) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", e[k]);
+        fail(path, "/" + p + " edge " + std::to_string(k) + " is " + value +
+                       ", must be finite and > 0");
       }
     }
     return e;
   };
-  if (is_dataset(f, edges)) {
+  if (is_dataset(path, f, edges)) {
     Id d(H5Dopen2(f, edges.c_str(), H5P_DEFAULT), H5Dclose);
     const std::vector<hsize_t> dims = dims_of(d.get());
     if (dims.size() != 1 || dims[0] != 3) {
@@ -317,7 +357,7 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
                      ", expected [3] (only rectangular boxes are supported)");
     }
     h_->box_edges.assign(hd.n_frames, check_edges(read_doubles(path, f, edges), 0, edges));
-  } else if (is_group(f, edges) && is_dataset(f, edges + "/value")) {
+  } else if (is_group(path, f, edges) && is_dataset(path, f, edges + "/value")) {
     hd.box_time_dependent = true;
     const std::string value = edges + "/value";
     Id d(H5Dopen2(f, value.c_str(), H5P_DEFAULT), H5Dclose);
@@ -329,7 +369,7 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
     const std::vector<double> all = read_doubles(path, f, value);
     const std::size_t n_box = dims[0];
     std::vector<std::int64_t> box_steps;
-    if (is_dataset(f, edges + "/step")) {
+    if (is_dataset(path, f, edges + "/step")) {
       box_steps = read_time_axis<std::int64_t>(path, f, edges + "/step", n_box);
     }
     h_->box_edges.resize(hd.n_frames);
@@ -353,21 +393,22 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
     fail(path, "missing dataset /" + edges + " (box edge lengths)");
   }
 
-  if (is_group(f, "parameters")) {
+  if (is_group(path, f, "parameters")) {
     Id p = open_object(f, "parameters");
     const auto hash = read_string_attribute(p.get(), "scene_hash");
     if (hash && !hash->empty()) hd.scene_hash = (*hash)[0];
   }
-  if (is_group(f, "parameters/derived")) {
+  if (is_group(path, f, "parameters/derived")) {
     Id p = open_object(f, "parameters/derived");
     std::vector<std::string> names;
-    H5Aiterate2(
+    const herr_t listed = H5Aiterate2(
         p.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
         [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
           static_cast<std::vector<std::string>*>(data)->emplace_back(name);
           return 0;
         },
         &names);
+    if (listed < 0) damaged(path, "parameters/derived (its attributes)");
     for (const std::string& name : names) {
       const auto v = read_numeric_attribute(p.get(), name.c_str());
       if (v && v->size() == 1) hd.derived[name] = (*v)[0];
@@ -378,10 +419,54 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
 
 H5mdReader::~H5mdReader() = default;
 
+namespace {
+
+// Whether HDF5 holds stored data for frame `frame` of a [frames][N][3] dataset: a frame that
+// was declared (the dataset extended) but never written reads as the fill value, zeros, which
+// would pass for particles piled at the origin.
+bool frame_written(hid_t dataset, std::size_t frame, std::size_t n) {
+  Id plist(H5Dget_create_plist(dataset), H5Pclose);
+  const H5D_layout_t layout = H5Pget_layout(plist.get());
+  if (layout == H5D_COMPACT) return true;
+  if (layout != H5D_CHUNKED) {
+    H5D_space_status_t status{};
+    return H5Dget_space_status(dataset, &status) >= 0 && status == H5D_SPACE_STATUS_ALLOCATED;
+  }
+  hsize_t chunk[3] = {1, 1, 1};
+  if (H5Pget_chunk(plist.get(), 3, chunk) != 3) return true;  // not [frames][N][3]: let the read decide
+  auto stored = [&](hsize_t row_chunk) {
+    for (hsize_t k = 0; k < 3; k += chunk[2]) {
+      const hsize_t offset[3] = {frame - frame % chunk[0], row_chunk * chunk[1], k};
+      unsigned filters = 0;
+      haddr_t address = HADDR_UNDEF;
+      hsize_t size = 0;
+      if (H5Dget_chunk_info_by_coord(dataset, offset, &filters, &address, &size) < 0 ||
+          address == HADDR_UNDEF) {
+        return false;
+      }
+    }
+    return true;
+  };
+  // The chunks of the frame's rows: all of them, or 4096 spread over them and the last.
+  const hsize_t row_chunks = (n + chunk[1] - 1) / chunk[1];
+  const hsize_t step = std::max<hsize_t>(1, row_chunks / 4096);
+  for (hsize_t c = 0; c < row_chunks; c += step)
+    if (!stored(c)) return false;
+  return stored(row_chunks - 1);
+}
+
+}  // namespace
+
 std::vector<double> H5mdReader::positions(std::size_t frame) const {
   const TrajectoryHeader& hd = header_;
   std::vector<double> out(hd.n_particles * 3);
   Id d(H5Dopen2(h_->file.get(), h_->position_value.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) damaged(hd.path, h_->position_value);
+  if (!frame_written(d.get(), h_->position_time_series ? frame : 0, hd.n_particles)) {
+    fail(hd.path, "frame " + std::to_string(frame) + " of /" + h_->position_value +
+                      " was declared but never written (no data stored: the writer stopped "
+                      "or the dataset was extended); choose other --frames");
+  }
   Id space(H5Dget_space(d.get()), H5Sclose);
   herr_t status;
   if (h_->position_time_series) {
@@ -406,13 +491,22 @@ std::array<double, 3> H5mdReader::edges(std::size_t frame) const { return h_->bo
 
 namespace {
 
+// The file being written, for the messages of a failed write (full disk, read-only).
+thread_local std::string g_writing;
+
+[[noreturn]] void write_failed(const std::string& what) {
+  const int e = errno;
+  throw OutputError("cannot write " + g_writing + " (" + what + "): " +
+                    (e != 0 ? std::strerror(e) : "HDF5 write error"));
+}
+
 void check(herr_t status, const std::string& what) {
-  if (status < 0) throw std::runtime_error("HDF5 write failed: " + what);
+  if (status < 0) write_failed(what);
 }
 
 Id create_group(hid_t loc, const std::string& name) {
   Id g(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-  if (!g.valid()) throw std::runtime_error("HDF5: cannot create group " + name);
+  if (!g.valid()) write_failed("group " + name);
   return g;
 }
 
@@ -421,7 +515,7 @@ void write_array(hid_t loc, const std::string& name, hid_t mem_type, hid_t file_
   Id space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   Id d(H5Dcreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
        H5Dclose);
-  if (!d.valid()) throw std::runtime_error("HDF5: cannot create dataset " + name);
+  if (!d.valid()) write_failed("dataset " + name);
   check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
 }
 
@@ -512,10 +606,21 @@ void write_thresholds(hid_t g, const AnalysisOptions& o) {
 
 }  // namespace
 
+bool is_analysis_file(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (H5Fis_hdf5(path.c_str()) <= 0) return false;
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) return false;
+  const auto creator = read_string_attribute(file.get(), "creator");
+  return creator && creator->size() == 1 && (*creator)[0] == "vdwgran analyze";
+}
+
 void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  g_writing = path;
+  errno = 0;
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!file.valid()) throw InputError(path + ": cannot create the output file");
+  if (!file.valid()) write_failed("create");
   const hid_t f = file.get();
   attribute(f, "schema", kSchemaVersion);
   attribute(f, "creator", std::string("vdwgran analyze"));
@@ -697,6 +802,7 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     write(g.get(), "dense_cluster_label", a.dense_cluster_label);
   }
   check(H5Fflush(f, H5F_SCOPE_GLOBAL), "flush");
+  check(file.close(), "close");
 }
 
 }  // namespace vdwgran::analysis

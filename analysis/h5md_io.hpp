@@ -49,6 +49,10 @@ class H5mdReader {
   TrajectoryHeader header_;
 };
 
+// True when path is an HDF5 file written by write_analysis_h5 (root attribute creator
+// "vdwgran analyze"): the only kind of existing file an analysis may replace.
+bool is_analysis_file(const std::string& path);
+
 // Writes the report to path (callers write to a temporary name and rename).
 void write_analysis_h5(const std::string& path, const AnalysisReport& report);
 

@@ -45,8 +45,15 @@ CellList::CellList(const Box& box, const Positions& positions, double cutoff)
     if (box.periodic[k] && cells_along(k, 2) < 5) reach_ = 1;
   }
   use_shifts_ = true;
+  for (int k = 0; k < 3; ++k) n_[k] = cells_along(k, reach_);
+  // Memory and time follow the cells as well as the points: a sparse gas in a big box gets
+  // coarser cells (larger cells find the same pairs), at most a few per point.
+  const double max_cells = std::max(4096.0, 8.0 * static_cast<double>(positions.size()));
+  while (double(n_[0]) * n_[1] * n_[2] > max_cells) {
+    const int k = int(std::max_element(n_.begin(), n_.end()) - n_.begin());
+    n_[k] = std::max(1, n_[k] / 2);
+  }
   for (int k = 0; k < 3; ++k) {
-    n_[k] = cells_along(k, reach_);
     size[k] = (extent[k] > 0.0 ? extent[k] : 1.0) / n_[k];
     // With fewer than 2 reach + 1 cells, two stencil offsets reach the same cell.
     if (box.periodic[k] && n_[k] < 2 * reach_ + 1) use_shifts_ = false;

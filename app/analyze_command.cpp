@@ -65,7 +65,9 @@ void add_analyze_command(CLI::App& app) {
                   "FIRST:LAST, a window of --frames whose averages make the result (phase, "
                   "fractions, histograms, g(r)); the time series cover all of --frames "
                   "(default: all of --frames)");
-  sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")->default_val(1);
+  sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")
+      ->default_val(1)
+      ->check(CLI::PositiveNumber);  // parsed as a signed number first: -1 must not wrap
   sub->add_option("--diameter", args->diameter,
                   "particle diameter in the units of the stored positions (m for vdwgran); "
                   "required when the file has no /parameters/derived/diameter");

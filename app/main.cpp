@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <new>
 #include <iostream>
 
 #include "app/info_command.hpp"
@@ -20,6 +22,8 @@
 
 namespace {
 
+constexpr int kMaxThreads = 1024;
+
 struct RunArgs {
   std::string scene, out;
   std::vector<std::string> overrides;
@@ -34,12 +38,16 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("-o,--output", a->out, "run directory (created if missing)")->required();
   cmd->add_option("--set", a->overrides, "override one scene key, e.g. --set drive.amplitude_d=0.5");
   cmd->add_option("--threads", a->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(CLI::Range(1, kMaxThreads));
   cmd->add_flag("--resume", a->resume,
                 "continue from RUNDIR/checkpoint.h5 (same scene and --set; the result is bit-identical)");
   cmd->add_flag("-q,--quiet", a->quiet, "no progress line");
   cmd->callback([a] {
     if (a->threads > 0) omp_set_num_threads(a->threads);
+    else if (omp_get_max_threads() > kMaxThreads)  // OMP_NUM_THREADS takes the bound of --threads
+      throw vdwgran::InputError("OMP_NUM_THREADS=" + std::string(std::getenv("OMP_NUM_THREADS") ? std::getenv("OMP_NUM_THREADS") : "?") +
+                                " asks for " + std::to_string(omp_get_max_threads()) + " threads (allowed: 1 to " +
+                                std::to_string(kMaxThreads) + ", as --threads)");
     vdwgran::Scene scene = vdwgran::load_scene(a->scene, a->overrides);
     vdwgran::install_stop_handlers();
     vdwgran::RunOptions options;
@@ -126,8 +134,12 @@ int main(int argc, char** argv) {
   } catch (const vdwgran::SimulationError& e) {
     std::fprintf(stderr, "vdwgran: simulation stopped: %s\n", e.what());
     return 3;
+  } catch (const std::bad_alloc&) {  // the input needs more memory than the process may use
+    std::fprintf(stderr, "vdwgran: error: out of memory (the input needs more than this process may use: "
+                         "see ulimit -v, or use a smaller scene or fewer --threads)\n");
+    return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "vdwgran: internal error: %s\n", e.what());
+    std::fprintf(stderr, "vdwgran: internal error (a bug, please report it): %s\n", e.what());
     return 1;
   }
   return 0;

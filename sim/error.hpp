@@ -1,4 +1,4 @@
-// The two kinds of failure a user sees, and the exit status each maps to (CONTRACT.md).
+// The kinds of failure a user sees, and the exit status each maps to (CONTRACT.md).
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -9,6 +9,13 @@ namespace vdwgran {
 // The message names the file, the key, the value and what is allowed.
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// An output cannot be written where the user asked (a full disk, a read-only directory, no
+// permission): exit status 2 like any other input problem, with the file and the reason
+// (strerror). Nothing half-written is left under a final name.
+struct OutputError : InputError {
+  using InputError::InputError;
 };
 
 // The simulation became invalid (NaN, runaway overlap, particle outside the box). Exit status 3.

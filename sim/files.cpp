@@ -34,7 +34,7 @@ void write_all(int fd, const char* data, std::size_t size, const std::string& pa
   while (done < size) {
     ssize_t w = ::write(fd, data + done, size - done);
     if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) throw std::runtime_error(os_error("write to " + path + " failed"));
+    if (w <= 0) throw OutputError(os_error("cannot write " + path));
     done += std::size_t(w);
   }
 }
@@ -43,31 +43,35 @@ void write_all(int fd, const char* data, std::size_t size, const std::string& pa
 
 void fsync_path(const std::string& path) {
   int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw std::runtime_error(os_error("cannot open " + path + " to flush it"));
+  if (fd < 0) throw OutputError(os_error("cannot open " + path + " to flush it"));
   const int rc = ::fsync(fd);
+  const int saved = errno;
   ::close(fd);
-  if (rc != 0) throw std::runtime_error(os_error("fsync of " + path + " failed"));
+  errno = saved;
+  if (rc != 0) throw OutputError(os_error("cannot write " + path + " to the disk (fsync)"));
 }
 
 void rename_durably(const std::string& from, const std::string& to) {
   fsync_path(from);
   if (std::rename(from.c_str(), to.c_str()) != 0)
-    throw std::runtime_error(os_error("cannot rename " + from + " to " + to));
+    throw OutputError(os_error("cannot rename " + from + " to " + to));
   fsync_directory(to);
 }
 
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw InputError("cannot write " + tmp + " (check the directory exists and is writable)");
+  if (fd < 0) throw OutputError(os_error("cannot write " + tmp));
   try {
     write_all(fd, text.data(), text.size(), tmp);
-  } catch (...) {
     ::close(fd);
+    fd = -1;
+    rename_durably(tmp, path);
+  } catch (...) {
+    if (fd >= 0) ::close(fd);
+    std::remove(tmp.c_str());  // never a half-written file left behind
     throw;
   }
-  ::close(fd);
-  rename_durably(tmp, path);
 }
 
 void copy_file_atomic(const std::string& source, const std::string& dest) {
@@ -76,8 +80,10 @@ void copy_file_atomic(const std::string& source, const std::string& dest) {
   if (in < 0) throw std::runtime_error(os_error("cannot read " + source));
   int out = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (out < 0) {
+    const int saved = errno;
     ::close(in);
-    throw InputError(os_error("cannot write " + tmp));
+    errno = saved;
+    throw OutputError(os_error("cannot write " + tmp));
   }
   char buf[1 << 16];
   try {
@@ -88,24 +94,31 @@ void copy_file_atomic(const std::string& source, const std::string& dest) {
       if (r == 0) break;
       write_all(out, buf, std::size_t(r), tmp);
     }
-  } catch (...) {
     ::close(in), ::close(out);
+    in = out = -1;
+    rename_durably(tmp, dest);
+  } catch (...) {
+    if (in >= 0) ::close(in);
+    if (out >= 0) ::close(out);
+    std::remove(tmp.c_str());  // never a half-written file left behind
     throw;
   }
-  ::close(in), ::close(out);
-  rename_durably(tmp, dest);
 }
 
 void append_line(const std::string& path, const std::string& line) {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw InputError("cannot append to " + path);
+  if (fd < 0) throw OutputError(os_error("cannot append to " + path));
   const std::string l = line + "\n";
+  const off_t before = ::lseek(fd, 0, SEEK_END);
   ssize_t w;
   do w = ::write(fd, l.data(), l.size());  // one write with O_APPEND: lines never interleave
   while (w < 0 && errno == EINTR);
+  const int saved = errno;
+  if (w >= 0 && w != ssize_t(l.size()) && before >= 0) (void)::ftruncate(fd, before);  // no half line
   ::fsync(fd);
   ::close(fd);
-  if (w != ssize_t(l.size())) throw std::runtime_error("append to " + path + " failed");
+  errno = w < 0 ? saved : ENOSPC;  // a short append: the disk is full
+  if (w != ssize_t(l.size())) throw OutputError(os_error("cannot append to " + path));
 }
 
 }  // namespace vdwgran

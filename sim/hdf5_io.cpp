@@ -16,11 +16,35 @@
 namespace vdwgran {
 namespace {
 
+// Why the last HDF5 call failed: the system's reason where HDF5's error stack has one (a full
+// disk: "No space left on device"), else the innermost description.
+std::string hdf5_reason() {
+  std::string reason;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        auto& out = *static_cast<std::string*>(data);
+        const std::string desc = e->desc != nullptr ? e->desc : "";
+        const auto at = desc.find("error message = '");
+        if (at != std::string::npos) {
+          const auto from = at + 17;
+          out = desc.substr(from, desc.find('\'', from) - from);
+          return 1;  // the system's reason: stop here
+        }
+        if (out.empty()) out = desc;
+        return 0;
+      },
+      &reason);
+  return reason.empty() ? "HDF5 error" : reason;
+}
+
+// Writes fail for reasons outside the program (a full disk, a read-only mount): exit 2 with the
+// reason, never an internal error.
 void check(herr_t status, const char* what) {
-  if (status < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+  if (status < 0) throw OutputError(std::string("HDF5: writing ") + what + " failed: " + hdf5_reason());
 }
 hid_t checked(hid_t id, const char* what) {
-  if (id < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+  if (id < 0) throw OutputError(std::string("HDF5: writing ") + what + " failed: " + hdf5_reason());
   return id;
 }
 
@@ -294,7 +318,7 @@ struct TrajectoryWriter::Impl {
     for (auto& [k, s] : observables) s.close();
     if (file >= 0 && H5Fclose(file) < 0) {
       file = -1;
-      throw std::runtime_error("HDF5: closing " + part + " failed");
+      throw OutputError("cannot write " + part + " (closing it failed: " + hdf5_reason() + ")");
     }
     file = -1;
   }
@@ -316,7 +340,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
   quiet_hdf5();
   std::remove(m.part.c_str());
   m.file = create_trajectory_file(m.part);
-  if (m.file < 0) throw InputError("cannot create " + m.part + " (check the run directory is writable)");
+  if (m.file < 0) throw OutputError("cannot create " + m.part + ": " + hdf5_reason());
 
   hid_t h5md = H5Gcreate2(m.file, "h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   {
@@ -474,7 +498,7 @@ void TrajectoryWriter::commit(long step) {
   m.close_all();
   copy_file_atomic(m.part, m.path);
   m.file = open_file(m.part, H5F_ACC_RDWR);
-  if (m.file < 0 || !m.open_series()) throw std::runtime_error("HDF5: reopening " + m.part + " failed");
+  if (m.file < 0 || !m.open_series()) throw OutputError("cannot reopen " + m.part + ": " + hdf5_reason());
 }
 
 const std::string& TrajectoryWriter::part_path() const { return impl_->part; }
@@ -581,7 +605,7 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   quiet_hdf5();
   const std::string tmp = path + ".tmp";
   hid_t f = create_file(tmp);
-  if (f < 0) throw InputError("cannot create " + tmp + " (check the run directory is writable)");
+  if (f < 0) throw OutputError("cannot create " + tmp + ": " + hdf5_reason());
   try {
     const State& s = c.state;
     const Books& b = s.books;
@@ -616,9 +640,14 @@ void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
     H5Gclose(nb);
   } catch (...) {
     H5Fclose(f);
+    std::remove(tmp.c_str());
     throw;
   }
-  if (H5Fclose(f) < 0) throw std::runtime_error("HDF5: closing " + tmp + " failed");
+  if (H5Fclose(f) < 0) {
+    const std::string reason = hdf5_reason();
+    std::remove(tmp.c_str());
+    throw OutputError("cannot write " + tmp + " (closing it failed: " + reason + ")");
+  }
   rename_durably(tmp, path);
 }
 

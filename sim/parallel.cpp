@@ -1,5 +1,7 @@
 #include "sim/parallel.hpp"
 
+#include "sim/error.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -7,6 +9,8 @@
 #include <cstdint>
 #include <exception>
 #include <mutex>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 #if defined(__x86_64__)
@@ -46,13 +50,16 @@ class Team {
  public:
   explicit Team(std::size_t threads) : threads_(threads) {
     spin_ = threads <= usable_cores();
-    for (std::size_t t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
+    try {
+      for (std::size_t t = 1; t < threads; ++t) workers_.emplace_back([this, t] { work(t); });
+    } catch (const std::system_error& e) {  // no memory for a stack, a process limit
+      const std::size_t started = workers_.size() + 1;
+      stop_workers();
+      throw InputError("cannot start " + std::to_string(threads) + " threads (" + std::to_string(started) +
+                       " started: " + e.what() + "); use fewer with --threads or OMP_NUM_THREADS");
+    }
   }
-  ~Team() {
-    stop_ = true;
-    publish();
-    for (std::thread& w : workers_) w.join();
-  }
+  ~Team() { stop_workers(); }
   std::size_t threads() const { return threads_; }
 
   void run(std::size_t count, Task task, void* body) {
@@ -73,6 +80,13 @@ class Team {
 
  private:
   static constexpr std::chrono::microseconds kSpin{200};
+
+  void stop_workers() {
+    stop_ = true;
+    publish();
+    for (std::thread& w : workers_) w.join();
+    workers_.clear();
+  }
 
   void publish() {
     epoch_.fetch_add(1, std::memory_order_seq_cst);

@@ -3,6 +3,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/error.hpp"
@@ -64,6 +65,17 @@ long particle_count(const Scene& s) {
   if (s.count_given) return s.count;
   double volume = s.size_d[0] * s.size_d[1] * s.size_d[2];  // in d^3
   return std::lround(s.filling_fraction * volume * 6.0 / M_PI);
+}
+
+double neighbour_cells(const Scene& s) {
+  const double edge = 1.0 + s.cutoff_d + s.skin_d;
+  return std::max(1.0, std::floor(s.size_d[0] / edge)) * std::max(1.0, std::floor(s.size_d[1] / edge)) *
+         (std::floor(s.size_d[2] / edge) + 1.0);
+}
+
+double memory_estimate_bytes(const Scene& s) {
+  constexpr double kBytesPerParticle = 1024, kBytesPerCell = 8, kBase = 64e6;
+  return kBase + kBytesPerParticle * double(particle_count(s)) + kBytesPerCell * neighbour_cells(s);
 }
 
 Derived derive(const Scene& s) {

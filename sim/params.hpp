@@ -56,6 +56,16 @@ double shifted_well_energy_closed(double hamaker_shift, double diameter, double 
 // The number of particles a scene asks for: count, or round(phi V / v_particle).
 long particle_count(const Scene& s);
 
+// What one process can hold; the scene parser refuses more (scene.cpp).
+inline constexpr long kMaxParticles = 100000000;         // the bound of particles.count
+inline constexpr double kMaxNeighbourCells = 4294967295.0;  // cell indices are 32-bit
+// The cells of the neighbour grid (edge 1 + vdw.cutoff_d + run.skin_d), at most.
+double neighbour_cells(const Scene& s);
+// Bytes a run of the scene needs, about: per particle (state, neighbour list, incidence lists,
+// trajectory buffer, measured on dense and dilute scenes, with a margin) plus per cell. `run`
+// compares it with the memory the process may use before allocating anything.
+double memory_estimate_bytes(const Scene& s);
+
 Derived derive(const Scene& s);
 
 }  // namespace vdwgran

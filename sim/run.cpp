@@ -11,12 +11,14 @@
 
 #include <pthread.h>
 #include <pwd.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "sim/checkpoint.hpp"
 #include "sim/error.hpp"
 #include "sim/guards.hpp"
 #include "sim/hdf5_io.hpp"
+#include "sim/params.hpp"
 #include "sim/provenance.hpp"
 #include "sim/simulation.hpp"
 
@@ -113,6 +115,34 @@ std::vector<std::string> accuracy_warnings(const Scene& scene, const Derived& dv
   return out;
 }
 
+// The memory this process may use: the machine's, or less under a limit (ulimit -v, a cgroup).
+double usable_memory_bytes() {
+  double bytes = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  for (int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+    rlimit limit{};
+    if (getrlimit(resource, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) bytes = std::min(bytes, double(limit.rlim_cur));
+  }
+  if (std::FILE* f = std::fopen("/sys/fs/cgroup/memory.max", "r")) {
+    double cgroup = 0;
+    if (std::fscanf(f, "%lf", &cgroup) == 1 && cgroup > 0) bytes = std::min(bytes, cgroup);
+    std::fclose(f);
+  }
+  return bytes;
+}
+
+// Refuses a scene that cannot fit before anything is allocated (a bad_alloc after minutes).
+void check_memory(const Scene& scene) {
+  const double need = memory_estimate_bytes(scene), have = usable_memory_bytes();
+  if (need <= have) return;
+  const long n = particle_count(scene);
+  const bool cells = neighbour_cells(scene) * 8 > double(n) * 1024;
+  const std::string key = cells ? "box.size_d" : scene.count_given ? "particles.count" : "particles.filling_fraction";
+  throw InputError("scene " + scene.source + ": " + key + " gives N = " + std::to_string(n) + " particles and " +
+                   g(neighbour_cells(scene)) + " neighbour cells, which need about " + g(need) +
+                   " bytes of memory; this process may use " + g(have) +
+                   " (the machine's memory, or its ulimit -v / cgroup limit): use a smaller box or fewer particles");
+}
+
 class RunDirectory {
  public:
   RunDirectory(const Scene& scene, const RunOptions& options)
@@ -126,8 +156,11 @@ class RunDirectory {
   RunSummary run();
 
  private:
+  RunSummary simulate();
+  [[noreturn]] void write_failed(const OutputError& e);
   void start_fresh();
   bool start_resumed();  // false: the checkpoint is already at the last step
+  void check_scene_file() const;
   void save_checkpoint(const char* reason);
   // The current state as a trajectory frame, with the walls where the drive has them.
   void append_frame() {
@@ -162,9 +195,11 @@ nlohmann::json RunDirectory::provenance_event(const char* kind) const {
 
 void RunDirectory::start_fresh() {
   namespace fs = std::filesystem;
-  if (fs::exists(checkpoint_))
+  std::error_code ec;
+  if (fs::exists(checkpoint_, ec))
     throw InputError("run directory " + dir_ + " already holds a run (checkpoint.h5): continue it with --resume, "
                      "or give a new directory (nothing was changed)");
+  check_memory(scene_);
   sim_ = std::make_unique<Simulation>(scene_);
   limits_ = guard_limits(sim_->derived());
   try {
@@ -193,11 +228,37 @@ void RunDirectory::start_fresh() {
   save_checkpoint("start");
 }
 
+// RUNDIR/scene.toml describes the data of the directory: an edited one is refused on
+// --resume (the run continues with the checkpoint's scene, not the edit), a missing one is
+// written again.
+void RunDirectory::check_scene_file() const {
+  const std::string path = dir_ + "/scene.toml";
+  if (!std::filesystem::exists(path)) {
+    write_file_atomic(path, scene_.to_toml());
+    return;
+  }
+  std::string differences;
+  try {
+    const Scene on_disk = load_scene(path);
+    if (on_disk.hash() == scene_.hash()) return;
+    for (const auto& d : scene_differences(scene_.canonical_json(), on_disk.canonical_json()))
+      differences += "\n  " + d;
+  } catch (const InputError& e) {
+    differences = std::string("\n  ") + e.what();
+  }
+  throw InputError("--resume: " + path + " is not the scene of this run (edited after it started; run -> file):" +
+                   differences +
+                   "\nthe run continues only with the scene it started with: put the file back (delete it and "
+                   "--resume writes it again), or start a new run directory for the new scene (nothing was changed)");
+}
+
 bool RunDirectory::start_resumed() {
+  check_memory(scene_);
   const Checkpoint c = read_checkpoint_file(checkpoint_);
   sim_ = std::make_unique<Simulation>(restore(c, scene_, checkpoint_));
   limits_ = guard_limits(sim_->derived());
   first_step_ = last_checkpoint_ = c.step();
+  check_scene_file();
   traj_writer_ = TrajectoryWriter::resume(traj_, c.step());
   nlohmann::json e = provenance_event("resume");
   e["from_step"] = c.step();
@@ -232,8 +293,39 @@ RunSummary RunDirectory::run() {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir_, ec);
-  if (ec) throw InputError("cannot create run directory " + dir_ + ": " + ec.message());
+  if (ec) throw InputError("-o " + dir_ + ": cannot create the run directory: " + ec.message());
+  if (!fs::is_directory(dir_, ec))
+    throw InputError("-o " + dir_ + ": not a directory (a run directory is expected; nothing was changed)");
+  try {
+    return simulate();
+  } catch (const OutputError& e) {
+    write_failed(e);
+  }
+}
 
+// A file could not be written (full disk, read-only): the partial files go, the last
+// checkpoint and the trajectory up to it stay, so that --resume continues bit-identically
+// once there is room.
+void RunDirectory::write_failed(const OutputError& e) {
+  traj_writer_.reset();  // closes traj.h5.part (a close that fails again is ignored here)
+  for (const std::string& f : {traj_ + ".part", traj_ + ".tmp", checkpoint_ + ".tmp", dir_ + "/scene.toml.tmp"})
+    std::remove(f.c_str());
+  const std::string next = last_checkpoint_ >= 0
+                               ? "; the last checkpoint is step " + std::to_string(last_checkpoint_) + " in " +
+                                     checkpoint_ + ": make room and continue with --resume"
+                               : "; nothing to continue from: make room and run again";
+  const std::string message = std::string(e.what()) + next;
+  try {
+    append_line(events_, nlohmann::json({{"event", "error"}, {"time", utc_now()},
+                                         {"step", sim_ ? sim_->state().step : 0L}, {"message", message},
+                                         {"last_checkpoint", last_checkpoint_}, {"exit", 2}})
+                             .dump());
+  } catch (const OutputError&) {  // the disk is full for events.jsonl too: the message says it all
+  }
+  throw OutputError(message);
+}
+
+RunSummary RunDirectory::simulate() {
   RunSummary r;
   if (options_.resume) {
     if (!start_resumed()) {

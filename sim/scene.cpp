@@ -6,10 +6,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 #include <stdexcept>
 #define TOML_EXCEPTIONS 1
@@ -95,6 +97,13 @@ const std::map<std::string, std::vector<std::string>>& schema() {
   return s;
 }
 
+// A name or value from the input as a message shows it: at most 60 characters (a 5 MB key is
+// not echoed whole).
+std::string shown(const std::string& text) {
+  if (text.size() <= 60) return text;
+  return text.substr(0, 60) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
   std::string best;
   std::size_t best_d = 1000;
@@ -131,6 +140,54 @@ std::string node_text(const toml::node& n, int depth = 0) {
   else t = "a date or time";
   if (t.size() > 60) t = t.substr(0, 57) + "...";
   return t;
+}
+
+// Explicit particles closer than this overlap by more than d/2, the largest overlap with a
+// meaningful contact normal (sim/guards.cpp).
+constexpr double kMinSeparation_d = 0.5;
+
+struct ClosePair {
+  std::size_t i = 0, j = 0;
+  double distance = kInf;  // d
+};
+
+// The closest pair of init.positions_d closer than kMinSeparation_d (x and y periodic), if
+// any: a hash grid of cells kMinSeparation_d wide, each point against its 27 cells, O(N).
+ClosePair closest_explicit_pair(const Scene& s) {
+  const double cell = kMinSeparation_d;
+  std::array<long, 3> n{};
+  for (int k = 0; k < 3; ++k) n[k] = std::max(1L, long(s.size_d[k] / cell));
+  auto cell_of = [&](const std::array<double, 3>& p, int k) { return std::min(n[k] - 1, long(p[k] / cell)); };
+  auto key = [&](long cx, long cy, long cz) { return (std::uint64_t(cx) << 42) | (std::uint64_t(cy) << 21) | std::uint64_t(cz); };
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < s.positions_d.size(); ++i) {
+    const auto& p = s.positions_d[i];
+    cells[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))].push_back(i);
+  }
+  ClosePair best;
+  for (std::size_t i = 0; i < s.positions_d.size(); ++i) {
+    const auto& p = s.positions_d[i];
+    const long c[3] = {cell_of(p, 0), cell_of(p, 1), cell_of(p, 2)};
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          const long cz = c[2] + dz;
+          if (cz < 0 || cz >= n[2]) continue;
+          const auto it = cells.find(key((c[0] + dx + n[0]) % n[0], (c[1] + dy + n[1]) % n[1], cz));
+          if (it == cells.end()) continue;
+          for (std::size_t j : it->second) {
+            if (j <= i) continue;
+            double r2 = 0;
+            for (int k = 0; k < 3; ++k) {
+              double delta = s.positions_d[j][k] - p[k];
+              if (k < 2) delta -= s.size_d[k] * std::nearbyint(delta / s.size_d[k]);
+              r2 += delta * delta;
+            }
+            if (std::sqrt(r2) < best.distance) best = {i, j, std::sqrt(r2)};
+          }
+        }
+  }
+  return best;
 }
 
 // Reads typed values out of the parsed TOML and raises InputError with the key's full name.
@@ -211,7 +268,7 @@ class SceneReader {
       std::string section(k.str());
       auto it = schema().find(section);
       if (it == schema().end()) {
-        throw InputError("scene " + source_ + ": unknown section [" + section + "]" +
+        throw InputError("scene " + source_ + ": unknown section [" + shown(section) + "]" +
                          did_you_mean(section, sections) + "; allowed sections: " + join(sections));
       }
       const toml::table* t = v.as_table();
@@ -224,7 +281,7 @@ class SceneReader {
           for (const auto& [other, keys] : schema())  // the right key in the wrong section
             if (hint.empty() && std::find(keys.begin(), keys.end(), key) != keys.end())
               hint = " (did you mean '" + other + "." + key + "'? it belongs to [" + other + "])";
-          throw InputError("scene " + source_ + ": unknown key " + section + "." + key + hint + "; allowed in [" +
+          throw InputError("scene " + source_ + ": unknown key " + section + "." + shown(key) + hint + "; allowed in [" +
                            section + "]: " + join(known));
         }
       }
@@ -265,11 +322,15 @@ Range bounds(const std::string& name) {
 void apply_override(toml::table& root, const std::string& source, const std::string& assignment) {
   auto eq = assignment.find('=');
   if (eq == std::string::npos)
-    throw InputError("--set " + assignment + ": expected KEY=VALUE, e.g. --set drive.amplitude_d=0.5");
+    throw InputError("--set " + shown(assignment) + ": expected KEY=VALUE, e.g. --set drive.amplitude_d=0.5");
+  // One line: TOML would read a newline as the end of the value and the rest as more keys.
+  if (std::any_of(assignment.begin(), assignment.end(), [](char c) { return c == '\n' || c == '\r' || c == '\0'; }))
+    throw InputError("--set " + shown(assignment.substr(0, assignment.find_first_of("\r\n"))) +
+                     "...: the value holds a line break (allowed: KEY=VALUE on one line)");
   std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
   auto dot = key.find('.');
   if (dot == std::string::npos || key.find('.', dot + 1) != std::string::npos)
-    throw InputError("--set " + assignment + ": KEY must be section.key, e.g. drive.amplitude_d");
+    throw InputError("--set " + shown(assignment) + ": KEY must be section.key, e.g. drive.amplitude_d");
   std::string section = key.substr(0, dot), name = key.substr(dot + 1);
   toml::table parsed;
   try {
@@ -282,7 +343,7 @@ void apply_override(toml::table& root, const std::string& source, const std::str
   toml::table* t = root[section].as_table();
   if (!t) throw InputError("scene " + source + ": [" + section + "] is not a table");
   const toml::node* v = parsed.get("v");
-  if (!v) throw InputError("--set " + assignment + ": VALUE is not a TOML value");
+  if (!v || parsed.size() != 1) throw InputError("--set " + shown(assignment) + ": VALUE is not one TOML value");
   t->insert_or_assign(name, *v);
 }
 
@@ -507,6 +568,11 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
       if (!(p[2] > 0 && p[2] < s.size_d[2]))
         r.fail(where, "z = " + format_double(p[2]) + " lies outside the walls (0, " + format_double(s.size_d[2]) + ")");
     }
+    if (const auto pair = closest_explicit_pair(s); pair.distance < kMinSeparation_d)
+      r.fail("init.positions_d[" + std::to_string(pair.j) + "]",
+             "is " + format_double(pair.distance) + " d from init.positions_d[" + std::to_string(pair.i) +
+                 "]: centres must be at least " + format_double(kMinSeparation_d) +
+                 " d apart (an overlap beyond d/2 has no meaningful contact normal; coincident centres have none)");
   } else if (!s.positions_d.empty() || !s.velocities.empty()) {
     r.fail("init.positions_d", "is given but init.mode = \"gas\": set init.mode = \"explicit\" or remove it");
   }
@@ -569,6 +635,18 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   const long n = particle_count(s);
   const double phi = double(n) * M_PI / 6.0 / (s.size_d[0] * s.size_d[1] * s.size_d[2]);
   const char* n_key = s.count_given ? "particles.count" : "particles.filling_fraction";
+  if (n > kMaxParticles)
+    r.fail(n_key, "gives N = " + std::to_string(n) + " particles in a box of " + format_double(s.size_d[0]) + " x " +
+                      format_double(s.size_d[1]) + " x " + format_double(s.size_d[2]) + " d: at most " +
+                      format_double(double(kMaxParticles)) + " (the bound of particles.count)");
+  // The neighbour cells are numbered in 32 bits (sim/neighbour.hpp): a box that needs more
+  // cells than that would need more memory than any machine has too.
+  const double cells = neighbour_cells(s);
+  if (cells > kMaxNeighbourCells)
+    r.fail("box.size_d", "= [" + format_double(s.size_d[0]) + ", " + format_double(s.size_d[1]) + ", " +
+                             format_double(s.size_d[2]) + "] needs " + format_double(cells) +
+                             " neighbour cells (edge 1 + vdw.cutoff_d + run.skin_d): at most " +
+                             format_double(kMaxNeighbourCells));
   if (n < 1)
     r.fail(n_key, "gives N = " + std::to_string(n) + " particles in a box of " + format_double(s.size_d[0]) + " x " +
                       format_double(s.size_d[1]) + " x " + format_double(s.size_d[2]) + " d: at least 1 is needed");
@@ -582,6 +660,15 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw InputError("scene " + path + ": is " + (fs::is_directory(status) ? "a directory" : "not a regular file") +
+                     " (allowed: a TOML file)");
+  if (fs::is_regular_file(status) && fs::file_size(path, ec) > kMaxSceneBytes)
+    throw InputError("scene " + path + ": is " + std::to_string(fs::file_size(path, ec)) +
+                     " bytes (allowed: at most " + std::to_string(kMaxSceneBytes) + ")");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("scene " + path + ": cannot be read (no such file or no permission)");
   std::ostringstream os;
