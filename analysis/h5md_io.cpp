@@ -56,6 +56,16 @@ constexpr std::size_t kMaxParticles = 100000000;
   throw InputError(file + ": " + message);
 }
 
+// Silences HDF5's error printing (errors become InputErrors here), and no clean-up at exit:
+// HDF5 1.10 crashes there (H5F__close_cb) when a file failed to close (a full disk), turning
+// exit status 2 into a segfault. Every file written here is closed explicitly before it is
+// renamed. It must precede HDF5's start-up.
+void quiet_hdf5() {
+  static const bool no_exit_cleanup = [] { return H5dont_atexit() >= 0; }();
+  (void)no_exit_cleanup;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
 [[noreturn]] void damaged(const std::string& file, const std::string& path) {
   fail(file, "cannot read /" + path +
                  ": the file is damaged (HDF5 cannot read its structure there; an intact "
@@ -241,7 +251,7 @@ struct H5mdReader::Handles {
 
 H5mdReader::H5mdReader(const std::string& path, const std::string& group)
     : h_(std::make_unique<Handles>()) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  quiet_hdf5();
   TrajectoryHeader& hd = header_;
   hd.path = path;
   hd.group = group;
@@ -607,7 +617,7 @@ void write_thresholds(hid_t g, const AnalysisOptions& o) {
 }  // namespace
 
 bool is_analysis_file(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  quiet_hdf5();
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
   Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) return false;
@@ -616,7 +626,7 @@ bool is_analysis_file(const std::string& path) {
 }
 
 void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  quiet_hdf5();
   g_writing = path;
   errno = 0;
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);

@@ -26,7 +26,9 @@ void add_export_command(CLI::App& app) {
   sub->add_option("--frames", q->frames,
                   "FIRST:LAST inclusive frame indices, negative from the end, as in analyze "
                   "(default: every frame)");
-  sub->add_option("--stride", q->stride, "every n-th frame of the range")->default_val(1);
+  sub->add_option("--stride", q->stride, "every n-th frame of the range")
+      ->default_val(1)
+      ->check(CLI::PositiveNumber);  // parsed as a signed number first: -1 must not wrap
   sub->add_option("--length-unit", q->length_unit,
                   "d (particle diameters, the default), m or um; velocities per second "
                   "(xdmf: m only, the units of traj.h5)");

@@ -281,7 +281,14 @@ void write_per_particle(hid_t group, const char* name, const std::vector<double>
 }
 
 // Silences HDF5's error printing (errors are turned into exceptions with a message here).
-void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+// And no clean-up at exit: HDF5 1.10 crashes there (H5F__close_cb) when a file failed to close
+// (a full disk), turning exit status 2 into a segfault. Every file here is closed explicitly
+// before it is renamed, so the clean-up has nothing to do. It must precede HDF5's start-up.
+void quiet_hdf5() {
+  static const bool no_exit_cleanup = [] { return H5dont_atexit() >= 0; }();
+  (void)no_exit_cleanup;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 }  // namespace
 

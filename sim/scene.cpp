@@ -659,6 +659,10 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   return s;
 }
 
+// The largest scene file read: a scene is text (explicit positions of 1e7 particles are
+// ~600 MB); more is not a scene (and /dev/zero never ends).
+constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(1) << 30;
+
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
   namespace fs = std::filesystem;
   std::error_code ec;

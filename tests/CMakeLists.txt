@@ -2,6 +2,7 @@
 find_package(GTest REQUIRED)
 add_subdirectory(sim)
 add_subdirectory(cli)
+add_subdirectory(h5)
 add_subdirectory(fuzz)
 add_subdirectory(analysis)
 add_subdirectory(pipeline)

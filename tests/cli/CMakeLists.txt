@@ -13,3 +13,11 @@ add_test(NAME cli.kill_resume
                  ${CLI_SCRATCH}/kill 20)
 set_tests_properties(cli.bad_scenes cli.run_exit_codes PROPERTIES LABELS "unit" TIMEOUT 300)
 set_tests_properties(cli.kill_resume PROPERTIES LABELS "regression" TIMEOUT 300)
+# The second round of bad input (issue 19): one test per class of failure.
+foreach(class overwrite write_failure crash_hang wrong_answers exit_codes messages)
+  add_test(NAME cli.second_round.${class}
+           COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_second_round.py $<TARGET_FILE:vdwgran>
+                   ${CLI_SCRATCH}/second/${class} ${class}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli.second_round.${class} PROPERTIES LABELS "unit" TIMEOUT 300)
+endforeach()

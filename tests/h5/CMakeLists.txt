@@ -1,0 +1,10 @@
+# Crafted HDF5 inputs for `vdwgran analyze` (issue 19): the corpus tests/h5/bad, each refused
+# with its exit status and message; and the reader fuzzed through files damaged from a seed.
+add_test(NAME h5.bad_inputs
+         COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_h5.py $<TARGET_FILE:vdwgran>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/bad ${CMAKE_CURRENT_BINARY_DIR}/scratch/bad)
+add_test(NAME h5.fuzz_reader
+         COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.py $<TARGET_FILE:vdwgran>
+                 ${CMAKE_CURRENT_BINARY_DIR}/scratch/fuzz 19 150)
+set_tests_properties(h5.bad_inputs PROPERTIES LABELS "unit" TIMEOUT 300)
+set_tests_properties(h5.fuzz_reader PROPERTIES LABELS "fuzz" TIMEOUT 300)
