@@ -1,17 +1,18 @@
 #include "analysis/analyze.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <tuple>
-#include <cerrno>
-#include <cstring>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "analysis/fit.hpp"
 #include "analysis/h5md_io.hpp"
@@ -100,7 +101,8 @@ void check_distinct(const Positions& positions, const std::string& path, std::si
   auto key = [&](std::size_t i) {
     return std::tuple(positions[i].x, positions[i].y, positions[i].z);
   };
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
   for (std::size_t k = 1; k < order.size(); ++k) {
     if (key(order[k]) == key(order[k - 1])) {
       const std::size_t a = std::min(order[k], order[k - 1]), b = std::max(order[k], order[k - 1]);
@@ -174,7 +176,8 @@ void write_text(const std::string& path, const std::string& text) {
 // A summary.json written by `vdwgran analyze` (its "creator"), which a new one may replace.
 bool is_summary_file(const fs::path& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (std::uintmax_t(1) << 30)) return false;
+  if (!fs::is_regular_file(path, ec) || fs::file_size(path, ec) > (std::uintmax_t(1) << 30))
+    return false;
   std::ifstream in(path, std::ios::binary);
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   return j.is_object() && j.value("creator", std::string()) == "vdwgran analyze";
@@ -191,8 +194,10 @@ void check_outputs(const fs::path& input, const fs::path& analysis, const fs::pa
                    const AnalyzeRequest& q) {
   const std::string a = "-o " + (q.output.empty() ? analysis.string() : q.output);
   const std::string s = "--summary " + (q.summary.empty() ? summary.string() : q.summary);
-  if (same_file(analysis, input)) throw InputError(a + " would overwrite the input " + input.string());
-  if (same_file(summary, input)) throw InputError(s + " would overwrite the input " + input.string());
+  if (same_file(analysis, input))
+    throw InputError(a + " would overwrite the input " + input.string());
+  if (same_file(summary, input))
+    throw InputError(s + " would overwrite the input " + input.string());
   if (same_file(analysis, summary))
     throw InputError(s + " is the analysis file " + analysis.string() +
                      " too (allowed: two different files)");
@@ -324,14 +329,14 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     check_distinct(positions, hd.path, frame);
     require(box.length[0] / options.phase.profile_bin_d <= kMaxBins, "--profile-bin",
             options.phase.profile_bin_d,
-            "at most " + std::to_string(kMaxBins) + " bins across the box, Lx = " +
-                std::to_string(box.length[0]) + " d");
+            "at most " + number(kMaxBins) +
+                " bins across the box, Lx = " + number(box.length[0]) + " d");
     if (!rdf && options.rdf_r_max_d > 0.0) {
       r.rdf_r_max_used =
           std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
       require(r.rdf_r_max_used / options.rdf_dr_d <= kMaxBins, "--rdf-dr", options.rdf_dr_d,
-              "at most " + std::to_string(kMaxBins) + " bins up to r_max = " +
-                  std::to_string(r.rdf_r_max_used) + " d");
+              "at most " + number(kMaxBins) +
+                  " bins up to r_max = " + number(r.rdf_r_max_used) + " d");
       rdf.emplace(r.rdf_r_max_used, options.rdf_dr_d);
       r.rdf_r_max_used = rdf->r_max();
     }
@@ -552,7 +557,8 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   if (ec) {
     std::remove(part.c_str());
     std::remove(summary_part.c_str());
-    throw OutputError("cannot rename " + part + " or " + summary_part + " into place: " + ec.message());
+    throw OutputError("cannot rename " + part + " or " + summary_part +
+                      " into place: " + ec.message());
   }
   out.analysis_path = analysis_path.string();
   out.summary_path = summary_path.string();

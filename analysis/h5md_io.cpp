@@ -4,9 +4,9 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cerrno>
 #include <cstring>
 #include <functional>
 #include <sstream>
@@ -313,7 +313,8 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   }
 
   if (h_->position_time_series) {
-    if (!is_dataset(path, f, position + "/step")) fail(path, "missing dataset /" + position + "/step");
+    if (!is_dataset(path, f, position + "/step"))
+      fail(path, "missing dataset /" + position + "/step");
     hd.steps = read_time_axis<std::int64_t>(path, f, position + "/step", hd.n_frames);
     if (is_dataset(path, f, position + "/time")) {
       hd.times = read_time_axis<double>(path, f, position + "/time", hd.n_frames);
@@ -353,8 +354,8 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
       if (!(e[k] > 0.0) || !std::isfinite(e[k])) {
         char value[32];
         std::snprintf(value, sizeof value, "%g", e[k]);
-        fail(path, "/" + p + " edge " + std::to_string(k) + " is " + value +
-                       ", must be finite and > 0");
+        fail(path,
+             "/" + p + " edge " + std::to_string(k) + " is " + value + ", must be finite and > 0");
       }
     }
     return e;
@@ -443,7 +444,8 @@ bool frame_written(hid_t dataset, std::size_t frame, std::size_t n) {
     return H5Dget_space_status(dataset, &status) >= 0 && status == H5D_SPACE_STATUS_ALLOCATED;
   }
   hsize_t chunk[3] = {1, 1, 1};
-  if (H5Pget_chunk(plist.get(), 3, chunk) != 3) return true;  // not [frames][N][3]: let the read decide
+  if (H5Pget_chunk(plist.get(), 3, chunk) != 3)
+    return true;  // not [frames][N][3]: let the read decide
   auto stored = [&](hsize_t row_chunk) {
     for (hsize_t k = 0; k < 3; k += chunk[2]) {
       const hsize_t offset[3] = {frame - frame % chunk[0], row_chunk * chunk[1], k};
@@ -506,8 +508,8 @@ thread_local std::string g_writing;
 
 [[noreturn]] void write_failed(const std::string& what) {
   const int e = errno;
-  throw OutputError("cannot write " + g_writing + " (" + what + "): " +
-                    (e != 0 ? std::strerror(e) : "HDF5 write error"));
+  throw OutputError("cannot write " + g_writing + " (" + what +
+                    "): " + (e != 0 ? std::strerror(e) : "HDF5 write error"));
 }
 
 void check(herr_t status, const std::string& what) {

@@ -12,9 +12,10 @@ namespace {
 
 // One particle, no van der Waals force, gravity g, walls at rest: only gravity and the walls act.
 std::string one_particle(double z_d, double gravity, const std::string& extra = "") {
-  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[drive]\namplitude_d = 0.0\ngravity = " +
-         test::num(gravity) + "\n[init]\nmode = \"explicit\"\npositions_d = [[5.0, 5.0, " + test::num(z_d) +
-         "]]\n" + extra;
+  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[drive]\namplitude_d = "
+         "0.0\ngravity = " +
+         test::num(gravity) + "\n[init]\nmode = \"explicit\"\npositions_d = [[5.0, 5.0, " +
+         test::num(z_d) + "]]\n" + extra;
 }
 
 // Velocity Verlet integrates a constant force exactly: z = z0 - g t^2 / 2, v = -g t (to rounding).
@@ -25,7 +26,8 @@ TEST(Gravity, FreeFallFollowsTheParabola) {
   for (int k = 0; k < 5000; ++k) sim.step(false);
   const double t = sim.time();
   const test::Particle p = test::particle(sim, 0);
-  EXPECT_NEAR(p.z, z0 - 0.5 * g * t * t, 1e-12 * d) << "fell " << (z0 - p.z) / d << " d in " << t << " s";
+  EXPECT_NEAR(p.z, z0 - 0.5 * g * t * t, 1e-12 * d)
+      << "fell " << (z0 - p.z) / d << " d in " << t << " s";
   EXPECT_NEAR(p.vz, -g * t, 1e-12 * g * t);
   EXPECT_DOUBLE_EQ(p.vx, 0.0);
   EXPECT_DOUBLE_EQ(p.vy, 0.0);
@@ -86,7 +88,8 @@ TEST(Schedule, AmplitudeChangesAtAPeriodBoundaryWithoutAJumpInPosition) {
     const WallState w = drive.at(sim.time());
     EXPECT_DOUBLE_EQ(t.wall_z, w.z_bottom) << "step " << sim.state().step;
     EXPECT_DOUBLE_EQ(t.amplitude_d, w.amplitude_d) << "step " << sim.state().step;
-    EXPECT_LE(std::abs(t.wall_z - last_z), 2 * M_PI * nu * 0.46 * d * scene.dt * 1.001) << "the wall jumped";
+    EXPECT_LE(std::abs(t.wall_z - last_z), 2 * M_PI * nu * 0.46 * d * scene.dt * 1.001)
+        << "the wall jumped";
     last_z = t.wall_z;
   }
   EXPECT_DOUBLE_EQ(sim.thermo().amplitude_d, 0.2);
