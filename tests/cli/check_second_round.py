@@ -56,6 +56,10 @@ def digest(path):
 def limits(address_space=None, file_size=None):
     def apply():
         if address_space:
+            # 8 MB thread stacks (glibc takes ulimit -s), whatever the caller's stack limit.
+            hard = resource.getrlimit(resource.RLIMIT_STACK)[1]
+            stack = 8 << 20 if hard == resource.RLIM_INFINITY else min(8 << 20, hard)
+            resource.setrlimit(resource.RLIMIT_STACK, (stack, hard))
             resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
         if file_size:
             signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
@@ -196,7 +200,7 @@ def disk_full(vdwgran, scratch, scene, whole):
 def crash_hang(vdwgran, scratch):
     path = scratch / "threaded.toml"
     path.write_text(THREADED)
-    # 400 threads' stacks do not fit in 2 GB of address space.
+    # 400 threads' stacks (8 MB each) do not fit in 2 GB of address space.
     call(vdwgran, ["run", str(path), "-o", str(scratch / "t"), "-q", "--threads", "400"], 2, "threads",
          timeout=60, preexec=limits(address_space=2_000_000_000))
     env = dict(os.environ, OMP_NUM_THREADS="100000")
