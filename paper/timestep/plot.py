@@ -92,8 +92,9 @@ print("\n".join(lines))
 s = points[0].summary
 seconds = sorted({round(p.result["run"]["steps"] * p["run.dt"], 9) for p in points})
 note = (f"SCALE={spec['scale']}: box {' x '.join(f'{v:g}' for v in s['box_d'])} d, "
-        f"{' / '.join(f'{t:g}' for t in seconds)} s at each dt; dots: single runs; error bars: standard error of the mean; z: difference "
-        f"of the means over its standard error; simulator "
+        f"{' / '.join(f'{t:g}' for t in seconds)} s at each dt; dots: single runs; error "
+        f"bars: standard error of the mean; z: difference from dt = {reference:g} s over its "
+        f"standard error; simulator "
         + ", ".join(sorted({str(p.result['run']['simulator']['commit'])[:10] for p in points})))
 fig.text(0.995, 0.003, textwrap.fill(note, 110), ha="right", va="bottom", fontsize=6,
          color="0.4", multialignment="right")
