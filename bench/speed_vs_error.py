@@ -1,13 +1,32 @@
 #!/usr/bin/env python3
-"""`make speed-vs-error`: error against cost for dt from 5e-7 to 2e-5 s and both vdW laws.
+"""`make speed-vs-error`: the error of each time step (5e-7 .. 2e-5 s, both vdW laws) against
+a dt = 1e-7 s reference, as a statistician would measure it, against its cost.
 
-(a)-(c) come from build/bench/speed_vs_error (pair and wall restitution, energy-balance
-residual per injected work, capture speed); (d) runs a short driven scene per dt through
-`vdwgran run` + `vdwgran analyze` and takes the L1 distance of the q6 and Z distributions to
-the dt = 1e-7 s run. Errors are against dt = 1e-7 s. Writes data/results/speed_vs_error.json
-and paper/figures/speed_vs_error.{png,pdf}.
+A single collision or a single chaotic run is one draw, not a measurement, so every error here
+is a difference of means with its standard error (SE):
+
+(a) pair and wall restitution, (c) capture speed: build/bench/speed_vs_error repeats each probe
+    over K contact-onset phases ((k + 1/2) / K of a step, K = 32; 8 for the capture speed, a
+    bisection each). Per dt: the mean over phases, their spread (standard deviation) and the bias
+    of the mean against the reference's phase mean, with SE = sqrt(sd^2/K + sd_ref^2/K). The
+    phases are evenly spaced over one period of the onset, so sd/sqrt(K) overstates the
+    uncertainty of their mean: the SE is conservative.
+(b) energy-balance residual |E - E0 - (W - D)| / W of a driven 382-particle gas, over S seeds.
+(d) driven structure: S seeds of a short driven run (1413 particles, 0.05 s) per dt through
+    `vdwgran run` + `vdwgran analyze`; per run the mean q6 and mean Z, and the L1 distance of
+    its q6 and Z histograms to the mean histogram of the reference runs of the other seeds. The
+    reference's own runs, measured the same way, are the noise floor: what counts is the
+    difference of the ensemble means from the reference's against their combined SE.
+
+A dt is "distinguishable" from the reference for an observable when |difference| > 2 SE. The
+errors plotted are |difference| (relative to the reference's value for (a) and (c)) with the
+SE as error bar; open markers are differences within 2 SE (not resolved). Writes
+data/results/speed_vs_error.json (per dt: mean, sd, SE, n, difference and its SE; the samples
+too) and paper/figures/speed_vs_error.{png,pdf}, and prints a table. The reference is the
+smallest dt run. About 15 minutes on one free core.
 """
 import argparse
+import concurrent.futures
 import json
 import math
 import os
@@ -22,44 +41,98 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-REFERENCE_DT = 1e-7
-DRIVEN_SECONDS = 0.05
+DTS = [1e-7, 5e-7, 1e-6, 2e-6, 5e-6, 1e-5, 2e-5]
+SETTINGS = {  # dts, phases, capture phases, seeds, driven seconds
+    "full": (DTS, 32, 8, 5, 0.05),
+    "quick": ([1e-7, 1e-6, 1e-5], 8, 2, 3, 0.05),
+    "smoke": ([1e-6, 1e-5], 4, 1, 2, 0.002),  # seconds: the plumbing only (CTest)
+}
 DRIVEN = """[particles]
 filling_fraction = 0.20
 [box]
 size_d = [20.0, 10.0, 18.5]
 [drive]
 amplitude_d = 0.5
-[run]
-seed = 3
 """
+PHASE_OBSERVABLES = ("pair_restitution", "wall_restitution", "capture_speed")
+SEED_OBSERVABLES = ("balance_error", "mean_q6", "mean_z", "q6_l1", "z_l1")
+DISTINGUISHABLE_SE = 2.0
 
 
-def driven_structure(vdwgran, law, dt, workdir):
-    """q6 and Z histograms (dense + gas) of the last frame of a short driven run, and its cost."""
-    scene = os.path.join(workdir, "driven.toml")
+def cpu_run(cmd, log):
+    """Runs cmd with its output to the file log; its exit code and CPU seconds (user + system:
+    other work on the machine does not count, as it would in wall-clock time)."""
+    with open(log, "w") as out:
+        child = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(child.pid, 0)
+    child.returncode = os.waitstatus_to_exitcode(status)
+    return child.returncode, usage.ru_utime + usage.ru_stime
+
+
+def driven_structure(vdwgran, law, dt, seed, seconds, workdir):
+    """q6 and Z histograms and means of the last frame of a short driven run, and its cost in
+    CPU ns per particle-step (the whole process: start-up and output included)."""
+    rundir = os.path.join(workdir, f"{law}-{dt:g}-{seed}")
+    scene = rundir + ".toml"
     with open(scene, "w") as f:
         f.write(DRIVEN)
-    steps = int(round(DRIVEN_SECONDS / dt))
-    rundir = os.path.join(workdir, f"{law}-{dt:g}")
+    steps = int(round(seconds / dt))
     shutil.rmtree(rundir, ignore_errors=True)
-    run = subprocess.run([vdwgran, "run", scene, "-o", rundir, "-q", "--threads", "1",
-                          "--set", f"vdw.model=\"{law}\"", "--set", f"run.dt={dt!r}",
-                          "--set", f"run.steps={steps}", "--set", f"run.thermo_every={max(1, steps // 10)}",
-                          "--set", f"run.snapshot_every={steps}", "--set", f"run.checkpoint_every={steps}"],
-                         capture_output=True, text=True)
-    if run.returncode != 0:
-        return {"failed": (run.stderr or run.stdout).strip().splitlines()[-1]}
+    code, cpu_seconds = cpu_run([vdwgran, "run", scene, "-o", rundir, "-q", "--threads", "1",
+                                 "--set", f"vdw.model=\"{law}\"", "--set", f"run.dt={dt!r}", "--set", f"run.seed={seed}",
+                                 "--set", f"run.steps={steps}", "--set", f"run.thermo_every={max(1, steps // 10)}",
+                                 "--set", f"run.snapshot_every={steps}", "--set", f"run.checkpoint_every={steps}"],
+                                rundir + ".log")
+    if code != 0:
+        lines = open(rundir + ".log").read().strip().splitlines()
+        return {"seed": seed, "failed": lines[-1] if lines else f"exit {code}"}
     subprocess.run([vdwgran, "analyze", rundir, "-q", "--frames", "-1:"], check=True, capture_output=True)
     with open(os.path.join(rundir, "summary.json")) as f:
         s = json.load(f)
-    end = [json.loads(l) for l in open(os.path.join(rundir, "events.jsonl")) if '"end"' in l][-1]
-    return {"q6": s["histograms"]["q6"], "z": s["histograms"]["z"],
-            "ns_per_particle_step": end["ns_per_particle_step"], "N": s["N"]}
+    shutil.rmtree(rundir, ignore_errors=True)
+    return {"seed": seed, "q6_hist": s["histograms"]["q6"], "z_hist": s["histograms"]["z"],
+            "mean_q6": s["mean_q6"], "mean_z": s["mean_Z"],
+            "cpu_ns_per_particle_step": 1e9 * cpu_seconds / (s["N"] * steps), "N": s["N"]}
 
 
 def l1(a, b, width):
     return float(np.sum(np.abs(np.asarray(a) - np.asarray(b))) * width)
+
+
+def spread(samples):
+    """mean, standard deviation (n - 1), standard error and n of the finite samples."""
+    x = np.array([v for v in samples if v is not None and math.isfinite(v)], dtype=float)
+    n = len(x)
+    if n == 0:
+        return {"mean": None, "sd": None, "se": None, "n": 0}
+    sd = float(np.std(x, ddof=1)) if n > 1 else 0.0
+    return {"mean": float(np.mean(x)), "sd": sd, "se": sd / math.sqrt(n), "n": n}
+
+
+def difference(stat, ref):
+    """The difference of two means with its combined standard error, relative to the
+    reference's mean too, and whether it exceeds DISTINGUISHABLE_SE of them."""
+    if stat["mean"] is None or ref["mean"] is None:
+        return None
+    diff, se = stat["mean"] - ref["mean"], math.hypot(stat["se"], ref["se"])
+    scale = abs(ref["mean"]) or 1.0
+    return {"diff": diff, "se": se, "relative": diff / scale, "relative_se": se / scale,
+            "distinguishable": bool(abs(diff) > DISTINGUISHABLE_SE * se)}
+
+
+def structure_samples(runs, reference_runs):
+    """Per run: mean q6, mean Z, and the L1 distances of its histograms to the mean of the
+    reference runs of the other seeds (so that the reference's own runs give the noise floor)."""
+    out = {k: [] for k in ("mean_q6", "mean_z", "q6_l1", "z_l1")}
+    for r in runs:
+        others = [x for x in reference_runs if x["seed"] != r["seed"]]
+        out["mean_q6"].append(r["mean_q6"])
+        out["mean_z"].append(r["mean_z"])
+        if not others:
+            continue
+        out["q6_l1"].append(l1(r["q6_hist"], np.mean([x["q6_hist"] for x in others], axis=0), 0.01))
+        out["z_l1"].append(l1(r["z_hist"], np.mean([x["z_hist"] for x in others], axis=0), 1.0))
+    return out
 
 
 def main():
@@ -67,82 +140,144 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="data/results/speed_vs_error.json")
     ap.add_argument("--figure", default="paper/figures/speed_vs_error")
-    ap.add_argument("--quick", action="store_true", help="three time steps only")
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="three time steps, 8 phases, 3 seeds")
+    mode.add_argument("--smoke", action="store_true", help="two time steps, a few samples: seconds (tests)")
+    ap.add_argument("--jobs", type=int, default=1, help="probes and runs at a time (costs are CPU time either way)")
     a = ap.parse_args()
-    probe = [os.path.join(a.build, "bench", "speed_vs_error")] + (["--quick"] if a.quick else [])
-    rows = [json.loads(l) for l in subprocess.run(probe, check=True, capture_output=True, text=True).stdout.splitlines()]
+    dts, phases, capture_phases, seeds, driven_seconds = SETTINGS["smoke" if a.smoke else "quick" if a.quick else "full"]
+    probe = [os.path.join(a.build, "bench", "speed_vs_error"), "--phases", str(phases),
+             "--capture-phases", str(capture_phases), "--seeds", str(seeds)]
     vdwgran = os.path.join(a.build, "vdwgran")
+    laws = ("shifted", "hamaker")
+
+    def probe_rows(law, dt):
+        out = subprocess.run(probe + ["--laws", law, "--dts", repr(dt)], check=True, capture_output=True, text=True)
+        print(f"probes: {law} dt = {dt:g} s", file=sys.stderr)
+        return [json.loads(l) for l in out.stdout.splitlines()]
+
+    with tempfile.TemporaryDirectory() as work, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+        # Dearest first, so that the last tasks are short ones.
+        probes = {(law, dt): pool.submit(probe_rows, law, dt) for dt in dts for law in laws}
+        driven = {(law, dt, s): pool.submit(driven_structure, vdwgran, law, dt, s, driven_seconds, work)
+                  for dt in dts for law in laws for s in range(1, seeds + 1)}
+        rows = [r for key in sorted(probes) for r in probes[key].result()]
+        runs = {}
+        for (law, dt, s), future in sorted(driven.items()):
+            runs.setdefault((law, dt), []).append(future.result())
+    rows.sort(key=lambda r: (laws.index(r["law"]), r["dt"]))
     refused = [r for r in rows if "refused" in r]
     rows = [r for r in rows if "refused" not in r]
-    with tempfile.TemporaryDirectory() as work:
-        for r in rows:
-            print(f"driven run: {r['law']} dt = {r['dt']:g} s", file=sys.stderr)
-            r["structure"] = driven_structure(vdwgran, r["law"], r["dt"], work)
+    reference_dt = min(dts)
     for law in ("shifted", "hamaker"):
-        ref = next(r for r in rows if r["law"] == law and r["dt"] == REFERENCE_DT)
-        for r in (x for x in rows if x["law"] == law):
-            def err(key):
-                return None if r[key] is None or ref[key] is None else abs(r[key] - ref[key]) / abs(ref[key])
-            r["error"] = {"pair_restitution": err("pair_restitution"), "wall_restitution": err("wall_restitution"),
-                          "balance": r["balance_error"], "capture_speed": err("capture_speed")}
-            st, rs = r["structure"], ref["structure"]
-            if "q6" in st and "q6" in rs:
-                r["error"]["q6_l1"] = l1(st["q6"], rs["q6"], 0.01)
-                r["error"]["z_l1"] = l1(st["z"], rs["z"], 1.0)
-                r["cost_ns_per_particle_per_simulated_second"] = st["ns_per_particle_step"] / r["dt"]
-    for r in rows:  # the histograms were only needed for the distances
-        for k in ("q6", "z"):
-            r["structure"].pop(k, None)
-    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+        law_rows = [r for r in rows if r["law"] == law]
+        ref = next((r for r in law_rows if r["dt"] == reference_dt), None)
+        if ref is None:
+            continue
+        ref_runs = [x for x in runs[(law, reference_dt)] if "failed" not in x]
+        for r in law_rows:
+            ok = [x for x in runs[(r["law"], r["dt"])] if "failed" not in x]
+            r["driven_failed"] = [x["failed"] for x in runs[(r["law"], r["dt"])] if "failed" in x]
+            r.update(structure_samples(ok, ref_runs))
+            if ok:
+                r["cost_ns_per_particle_per_simulated_second"] = float(np.mean([x["cpu_ns_per_particle_step"] for x in ok])) / r["dt"]
+                r["driven_N"] = ok[0]["N"]
+            r["stats"] = {k: spread(r.get(k, [])) for k in PHASE_OBSERVABLES + SEED_OBSERVABLES}
+        for r in law_rows:
+            r["vs_reference"] = {k: difference(r["stats"][k], ref["stats"][k]) for k in r["stats"]}
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out + ".tmp", "w") as f:
-        json.dump({"reference_dt": REFERENCE_DT, "driven_seconds": DRIVEN_SECONDS, "rows": rows,
-                   "refused": refused}, f, indent=1)
+        json.dump({"reference_dt": reference_dt, "phases": phases, "capture_phases": capture_phases, "seeds": seeds,
+                   "driven_seconds": driven_seconds, "distinguishable_at_se": DISTINGUISHABLE_SE,
+                   "rows": rows, "refused": refused}, f, indent=1)
     os.replace(a.out + ".tmp", a.out)
-    plot(rows, a.figure)
-    table(rows)
+    plot(rows, a.figure, reference_dt, phases, capture_phases, seeds)
+    table(rows, reference_dt)
     for r in refused:
         print(f"{r['law']:8s} {r['dt']:7.0e} refused by the scene validation: {r['refused']}")
 
 
 def cost(r):
-    """ns per particle per simulated second: of the driven run when it ran, else of the probe."""
+    """ns per particle per simulated second: of the driven runs when they ran, else of the balance probe."""
     return r.get("cost_ns_per_particle_per_simulated_second") or r["ns_per_particle_per_simulated_second"]
 
 
-def plot(rows, stem):
-    panels = [("pair_restitution", "(a) pair restitution, relative"), ("wall_restitution", "(a') wall restitution, relative"),
-              ("balance", "(b) |E - E0 - (W - D)| / W"), ("capture_speed", "(c) capture speed, relative"),
-              ("q6_l1", "(d) q6 distribution, L1"), ("z_l1", "(d') Z distribution, L1")]
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
-    for ax, (key, title) in zip(axes.flat, panels):
+PANELS = [("pair_restitution", True, "(a) pair restitution: |bias| / eps_ref"),
+          ("wall_restitution", True, "(a') wall restitution: |bias| / eps_ref"),
+          ("capture_speed", True, "(c) capture speed: |bias| / v_ref"),
+          ("balance_error", False, "(b) |E - E0 - (W - D)| / W, minus the reference's"),
+          ("q6_l1", False, "(d) q6 histogram L1 to the reference, excess"),
+          ("z_l1", False, "(d') Z histogram L1 to the reference, excess")]
+
+
+def plot(rows, stem, reference_dt, phases, capture_phases, seeds):
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5), constrained_layout=True)
+    for ax, (key, relative, title) in zip(axes.flat, PANELS):
         for law, colour in (("shifted", "C0"), ("hamaker", "C3")):
-            pts = [(cost(r), r["error"].get(key), r["dt"]) for r in rows if r["law"] == law and r["dt"] != REFERENCE_DT]
-            pts = [p for p in pts if p[1] is not None and p[1] > 0]
+            pts = []
+            for r in rows:
+                d = r.get("vs_reference", {}).get(key)
+                if r["law"] != law or r["dt"] == reference_dt or d is None:
+                    continue
+                value, se = (abs(d["relative"]), d["relative_se"]) if relative else (abs(d["diff"]), d["se"])
+                pts.append((cost(r), value, se, d["distinguishable"], r["dt"]))
+            pts = [p for p in pts if p[1] > 0 or p[2] > 0]
             if not pts:
                 continue
-            ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=colour, label=f"{law} (Eq. {4 if law == 'shifted' else 3})")
-            for c, e, dt in pts:
-                ax.annotate(f"{dt:g}", (c, e), textcoords="offset points", xytext=(3, 3), fontsize=7)
+            xs = [p[0] for p in pts]
+            ys = [max(p[1], p[2]) if not p[3] else p[1] for p in pts]  # unresolved: plot at its SE
+            ax.plot(xs, ys, "-", color=colour, alpha=0.5, label=f"{law} (Eq. {4 if law == 'shifted' else 3})")
+            for x, y, (c, v, se, resolved, dt) in zip(xs, ys, pts):
+                lower = min(se, 0.9 * y)  # keep the bar on the log axis
+                ax.errorbar([x], [y], yerr=[[lower], [se]], fmt="o", color=colour,
+                            mfc=colour if resolved else "white", ms=5, capsize=2)
+                ax.annotate(f"{dt:g}", (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("cost: ns per particle per simulated second")
-        ax.set_ylabel("error vs dt = 1e-7 s")
+        ax.set_ylabel(f"difference from dt = {reference_dt:g} s")
         ax.grid(True, which="both", alpha=0.3)
     axes.flat[0].legend(fontsize=8)
-    fig.suptitle("Speed against error: labels are dt in s (paper: 1e-6 s)")
-    os.makedirs(os.path.dirname(stem), exist_ok=True)
+    fig.suptitle(f"Speed against error, labels dt in s (paper: 1e-6 s). Bars: 1 SE; open: within "
+                 f"{DISTINGUISHABLE_SE:g} SE of the reference (plotted at max(|diff|, SE)). "
+                 f"{phases} onset phases ({capture_phases} for the capture speed), {seeds} seeds", fontsize=10)
+    os.makedirs(os.path.dirname(os.path.abspath(stem)), exist_ok=True)
     fig.savefig(stem + ".png", dpi=120)
     fig.savefig(stem + ".pdf")
 
 
-def table(rows):
-    print(f"{'law':8s} {'dt':>7s} {'eps_pair':>9s} {'eps_wall':>9s} {'balance':>9s} {'v_capture':>9s} {'q6 L1':>7s} {'Z L1':>7s} {'ns/(p s)':>9s}")
+def table(rows, reference_dt):
+    """Differences from the reference +- SE; '*' marks those beyond 2 SE. For the phase
+    observables also the spread over phases (sd), relative to the reference's mean."""
+    def rel(r, key):
+        d, s = r["vs_reference"].get(key), r["stats"][key]
+        if d is None:
+            return f"{'n/a':>27s}"
+        return (f"{d['relative']:+9.1e}±{d['relative_se']:7.1e}{'*' if d['distinguishable'] else ' '}"
+                f" sd {s['sd'] / abs(s['mean'] - d['diff']):6.0e}")
+
+    def absolute(r, key):
+        d = r["vs_reference"].get(key)
+        return f"{'n/a':>18s}" if d is None else f"{d['diff']:+9.1e}±{d['se']:7.1e}{'*' if d['distinguishable'] else ' '}"
+
+    print(f"differences from dt = {reference_dt:g} s, +- 1 SE; * beyond {DISTINGUISHABLE_SE:g} SE; "
+          "restitution and capture relative to the reference, with the spread over phases (sd, relative)")
+    print(f"{'law':8s} {'dt':>6s} {'pair restitution':>27s} {'wall restitution':>27s} {'capture speed':>27s} "
+          f"{'balance':>18s} {'q6 L1 excess':>18s} {'Z L1 excess':>18s} {'mean q6':>18s} {'mean Z':>18s} {'ns/(p s)':>8s}")
     for r in rows:
-        e = r.get("error", {})
-        f = lambda v: "   n/a" if v is None else f"{v:9.2e}"
-        print(f"{r['law']:8s} {r['dt']:7.0e} {f(e.get('pair_restitution'))} {f(e.get('wall_restitution'))} "
-              f"{f(e.get('balance'))} {f(e.get('capture_speed'))} {f(e.get('q6_l1'))} {f(e.get('z_l1'))} "
-              f"{f(r.get('cost_ns_per_particle_per_simulated_second'))}"
-              + (f"  ({r['structure']['failed']})" if "failed" in r["structure"] else ""))
+        if "vs_reference" not in r:
+            continue
+        print(f"{r['law']:8s} {r['dt']:6.0e} {rel(r, 'pair_restitution')} {rel(r, 'wall_restitution')} "
+              f"{rel(r, 'capture_speed')} {absolute(r, 'balance_error')} {absolute(r, 'q6_l1')} {absolute(r, 'z_l1')} "
+              f"{absolute(r, 'mean_q6')} {absolute(r, 'mean_z')} {cost(r):8.1e}"
+              + (f"  ({r['driven_failed'][0]})" if r.get("driven_failed") else ""))
+    print(f"distinguishable from dt = {reference_dt:g} s at {DISTINGUISHABLE_SE:g} SE:")
+    for law in ("shifted", "hamaker"):
+        for key in PHASE_OBSERVABLES + SEED_OBSERVABLES:
+            dts = [f"{r['dt']:g}" for r in rows if r["law"] == law and r["dt"] != reference_dt
+                   and (r.get("vs_reference", {}).get(key) or {}).get("distinguishable")]
+            print(f"  {law:8s} {key:17s} {', '.join(dts) or 'none'}")
 
 
 if __name__ == "__main__":

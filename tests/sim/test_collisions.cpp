@@ -67,6 +67,49 @@ TEST(Collisions, WallRestitutionAtPaperTimeStep) {
   EXPECT_LT(fine, coarse / 3) << "coarse " << coarse << " fine " << fine;
 }
 
+TEST(Collisions, OnsetPhaseMovesTheContactWithinAStep) {
+  // The probes' phase argument starts the collision that fraction of one step's travel
+  // further out: phase 1 is the phase-0 collision one step later (same result to rounding),
+  // while phase 1/2 begins the contact half a step later, which changes a coarse step's
+  // restitution by more than rounding but keeps it within the error of that step.
+  ProbeSettings p;
+  p.dt = 5e-6;
+  for (const char* law : {"off", "shifted"}) {
+    p.vdw_model = law;
+    const double pair0 = vdwgran::measured_pair_restitution(0.01, p, 0.0);
+    EXPECT_NEAR(vdwgran::measured_pair_restitution(0.01, p, 1.0), pair0, 1e-10) << law;
+    const double pair_half = vdwgran::measured_pair_restitution(0.01, p, 0.5);
+    EXPECT_GT(std::fabs(pair_half - pair0), 1e-7) << law;
+    EXPECT_NEAR(pair_half, pair0, 0.02) << law;
+    const double wall0 = vdwgran::measured_wall_restitution(0.01, p, 0.0);
+    EXPECT_NEAR(vdwgran::measured_wall_restitution(0.01, p, 1.0), wall0, 1e-10) << law;
+    const double wall_half = vdwgran::measured_wall_restitution(0.01, p, 0.5);
+    EXPECT_GT(std::fabs(wall_half - wall0), 1e-7) << law;
+    EXPECT_NEAR(wall_half, wall0, 0.02) << law;
+  }
+}
+
+TEST(Collisions, CaptureSpeedPhaseAndBracket) {
+  // Phase 1 repeats every trial of the bisection one step later: the same capture speed. A
+  // bracket given around it finds it again.
+  ProbeSettings p;
+  p.vdw_model = "shifted";
+  const double v0 = measured_capture_speed(p, 0.02);
+  EXPECT_DOUBLE_EQ(measured_capture_speed(p, 0.02, 1.0), v0);
+  EXPECT_NEAR(measured_capture_speed(p, 0.02, 0.0, 0.8 * v0, 1.25 * v0), v0, 0.03 * v0);
+  EXPECT_TRUE(std::isnan(measured_capture_speed(p, 0.02, 0.0, 1.5 * v0, 2.0 * v0)));  // bracket misses it
+}
+
+TEST(Collisions, EnergyBalanceProbeSeeds) {
+  // Two seeds are two different gases: different residuals, both small against the work.
+  ProbeSettings p;
+  p.vdw_model = "shifted";
+  const double one = energy_balance_error(p, 0.002, 1), two = energy_balance_error(p, 0.002, 2);
+  EXPECT_LT(one, 1e-3);
+  EXPECT_LT(two, 1e-3);
+  EXPECT_NE(one, two);
+}
+
 TEST(Collisions, VdwAttractsParticlesAtRest) {
   // Two particles at rest at h = 0.1 d move towards each other, for both laws.
   for (const char* law : {"shifted", "hamaker"}) {
