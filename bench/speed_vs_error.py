@@ -100,20 +100,27 @@ def l1(a, b, width):
 
 
 def spread(samples):
-    """mean, standard deviation (n - 1), standard error and n of the finite samples."""
+    """mean, standard deviation (n - 1), standard error and n of the finite samples (no spread
+    from one sample)."""
     x = np.array([v for v in samples if v is not None and math.isfinite(v)], dtype=float)
     n = len(x)
     if n == 0:
         return {"mean": None, "sd": None, "se": None, "n": 0}
-    sd = float(np.std(x, ddof=1)) if n > 1 else 0.0
+    if n == 1:
+        return {"mean": float(x[0]), "sd": None, "se": None, "n": 1}
+    sd = float(np.std(x, ddof=1))
     return {"mean": float(np.mean(x)), "sd": sd, "se": sd / math.sqrt(n), "n": n}
 
 
 def difference(stat, ref):
     """The difference of two means with its combined standard error, relative to the
-    reference's mean too, and whether it exceeds DISTINGUISHABLE_SE of them."""
+    reference's mean too, and whether it exceeds DISTINGUISHABLE_SE of them (None: no SE)."""
     if stat["mean"] is None or ref["mean"] is None:
         return None
+    if stat["se"] is None or ref["se"] is None:
+        diff = stat["mean"] - ref["mean"]
+        return {"diff": diff, "se": None, "relative": diff / (abs(ref["mean"]) or 1.0), "relative_se": None,
+                "distinguishable": None}
     diff, se = stat["mean"] - ref["mean"], math.hypot(stat["se"], ref["se"])
     scale = abs(ref["mean"]) or 1.0
     return {"diff": diff, "se": se, "relative": diff / scale, "relative_se": se / scale,
@@ -217,7 +224,7 @@ def plot(rows, stem, reference_dt, phases, capture_phases, seeds):
             pts = []
             for r in rows:
                 d = r.get("vs_reference", {}).get(key)
-                if r["law"] != law or r["dt"] == reference_dt or d is None:
+                if r["law"] != law or r["dt"] == reference_dt or d is None or d["se"] is None:
                     continue
                 value, se = (abs(d["relative"]), d["relative_se"]) if relative else (abs(d["diff"]), d["se"])
                 pts.append((cost(r), value, se, d["distinguishable"], r["dt"]))
@@ -252,14 +259,14 @@ def table(rows, reference_dt):
     observables also the spread over phases (sd), relative to the reference's mean."""
     def rel(r, key):
         d, s = r["vs_reference"].get(key), r["stats"][key]
-        if d is None:
+        if d is None or d["se"] is None:
             return f"{'n/a':>27s}"
         return (f"{d['relative']:+9.1e}±{d['relative_se']:7.1e}{'*' if d['distinguishable'] else ' '}"
                 f" sd {s['sd'] / abs(s['mean'] - d['diff']):6.0e}")
 
     def absolute(r, key):
         d = r["vs_reference"].get(key)
-        return f"{'n/a':>18s}" if d is None else f"{d['diff']:+9.1e}±{d['se']:7.1e}{'*' if d['distinguishable'] else ' '}"
+        return f"{'n/a':>18s}" if d is None or d["se"] is None else f"{d['diff']:+9.1e}±{d['se']:7.1e}{'*' if d['distinguishable'] else ' '}"
 
     print(f"differences from dt = {reference_dt:g} s, +- 1 SE; * beyond {DISTINGUISHABLE_SE:g} SE; "
           "restitution and capture relative to the reference, with the spread over phases (sd, relative)")
