@@ -26,3 +26,9 @@ add_test(NAME pipeline.check
          COMMAND make --no-print-directory -C ${PROJECT_SOURCE_DIR} check
                  VDWGRAN=$<TARGET_FILE:vdwgran> PYTHON=${PIPELINE_PYTHON})
 set_tests_properties(pipeline.check PROPERTIES LABELS "pipeline;regression" TIMEOUT 300)
+
+# bench/speed_vs_error.py: its statistics by hand, and its --smoke path (seconds).
+add_test(NAME pipeline.speed_vs_error_smoke
+         COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_speed_vs_error.py
+                 --repo ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
+set_tests_properties(pipeline.speed_vs_error_smoke PROPERTIES LABELS pipeline TIMEOUT 120)
