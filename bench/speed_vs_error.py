@@ -27,6 +27,7 @@ smallest dt run. About 15 minutes on one free core.
 """
 import argparse
 import concurrent.futures
+import hashlib
 import json
 import math
 import os
@@ -95,6 +96,11 @@ def driven_structure(vdwgran, law, dt, seed, seconds, workdir):
             "cpu_ns_per_particle_step": 1e9 * cpu_seconds / (s["N"] * steps), "N": s["N"]}
 
 
+def sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()[:16]
+
+
 def l1(a, b, width):
     return float(np.sum(np.abs(np.asarray(a) - np.asarray(b))) * width)
 
@@ -151,6 +157,9 @@ def main():
     mode.add_argument("--quick", action="store_true", help="three time steps, 8 phases, 3 seeds")
     mode.add_argument("--smoke", action="store_true", help="two time steps, a few samples: seconds (tests)")
     ap.add_argument("--jobs", type=int, default=1, help="probes and runs at a time (costs are CPU time either way)")
+    ap.add_argument("--cache", help="where each finished probe and run is kept (default BUILD/speed_vs_error_cache), "
+                                    "so that a cut-off make continues; keyed by the executables' SHA-256")
+    ap.add_argument("--partial", action="store_true", help="run nothing: report what the cache holds")
     a = ap.parse_args()
     dts, phases, capture_phases, seeds, driven_seconds = SETTINGS["smoke" if a.smoke else "quick" if a.quick else "full"]
     probe = [os.path.join(a.build, "bench", "speed_vs_error"), "--phases", str(phases),
@@ -158,20 +167,46 @@ def main():
     vdwgran = os.path.join(a.build, "vdwgran")
     laws = ("shifted", "hamaker")
 
-    def probe_rows(law, dt):
-        out = subprocess.run(probe + ["--laws", law, "--dts", repr(dt)], check=True, capture_output=True, text=True)
-        print(f"probes: {law} dt = {dt:g} s", file=sys.stderr)
-        return [json.loads(l) for l in out.stdout.splitlines()]
+    cache = a.cache or os.path.join(a.build, "speed_vs_error_cache")
+    os.makedirs(cache, exist_ok=True)
+    probe_tag = f"{sha256(probe[0])}-K{phases}-Kc{capture_phases}-S{seeds}"
+    driven_tag = f"{sha256(vdwgran)}-{driven_seconds!r}s"
+    missing = []
 
+    def cached(name, compute):
+        path = os.path.join(cache, name + ".json")
+        if os.path.exists(path):
+            with open(path) as f:
+                return json.load(f)
+        if a.partial:
+            missing.append(name)
+            return None
+        value = compute()
+        with open(path + ".tmp", "w") as f:
+            json.dump(value, f)
+        os.replace(path + ".tmp", path)
+        print(f"done: {name}", file=sys.stderr)
+        return value
+
+    def probe_rows(law, dt):
+        return cached(f"probe-{probe_tag}-{law}-{dt!r}", lambda: [json.loads(l) for l in subprocess.run(
+            probe + ["--laws", law, "--dts", repr(dt)], check=True, capture_output=True, text=True).stdout.splitlines()])
+
+    def driven_run(law, dt, seed, work):
+        return cached(f"driven-{driven_tag}-{law}-{dt!r}-{seed}",
+                      lambda: driven_structure(vdwgran, law, dt, seed, driven_seconds, work))
+
+    # The probes first, then the runs of the reference, 2e-6 s (production) and 5e-6 s (screening).
+    order = sorted(dts, key=lambda dt: (dt not in (min(dts), 2e-6, 5e-6), dt))
     with tempfile.TemporaryDirectory() as work, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        # Dearest first, so that the last tasks are short ones.
         probes = {(law, dt): pool.submit(probe_rows, law, dt) for dt in dts for law in laws}
-        driven = {(law, dt, s): pool.submit(driven_structure, vdwgran, law, dt, s, driven_seconds, work)
-                  for dt in dts for law in laws for s in range(1, seeds + 1)}
-        rows = [r for key in sorted(probes) for r in probes[key].result()]
+        driven = {(law, dt, s): pool.submit(driven_run, law, dt, s, work)
+                  for dt in order for law in laws for s in range(1, seeds + 1)}
+        rows = [r for key in sorted(probes) for r in (probes[key].result() or [])]
         runs = {}
         for (law, dt, s), future in sorted(driven.items()):
-            runs.setdefault((law, dt), []).append(future.result())
+            if future.result() is not None:
+                runs.setdefault((law, dt), []).append(future.result())
     rows.sort(key=lambda r: (laws.index(r["law"]), r["dt"]))
     refused = [r for r in rows if "refused" in r]
     rows = [r for r in rows if "refused" not in r]
@@ -181,10 +216,10 @@ def main():
         ref = next((r for r in law_rows if r["dt"] == reference_dt), None)
         if ref is None:
             continue
-        ref_runs = [x for x in runs[(law, reference_dt)] if "failed" not in x]
+        ref_runs = [x for x in runs.get((law, reference_dt), []) if "failed" not in x]
         for r in law_rows:
-            ok = [x for x in runs[(r["law"], r["dt"])] if "failed" not in x]
-            r["driven_failed"] = [x["failed"] for x in runs[(r["law"], r["dt"])] if "failed" in x]
+            ok = [x for x in runs.get((r["law"], r["dt"]), []) if "failed" not in x]
+            r["driven_failed"] = [x["failed"] for x in runs.get((r["law"], r["dt"]), []) if "failed" in x]
             r.update(structure_samples(ok, ref_runs))
             if ok:
                 r["cost_ns_per_particle_per_simulated_second"] = float(np.mean([x["cpu_ns_per_particle_step"] for x in ok])) / r["dt"]
@@ -196,6 +231,7 @@ def main():
     with open(a.out + ".tmp", "w") as f:
         json.dump({"reference_dt": reference_dt, "phases": phases, "capture_phases": capture_phases, "seeds": seeds,
                    "driven_seconds": driven_seconds, "distinguishable_at_se": DISTINGUISHABLE_SE,
+                   "complete": not missing, "missing": missing,
                    "rows": rows, "refused": refused}, f, indent=1)
     os.replace(a.out + ".tmp", a.out)
     plot(rows, a.figure, reference_dt, phases, capture_phases, seeds)

@@ -58,7 +58,8 @@ def smoke(repo, build):
     with tempfile.TemporaryDirectory() as work:
         out = os.path.join(work, "speed_vs_error.json")
         subprocess.run([sys.executable, os.path.join(repo, "bench", "speed_vs_error.py"), "--smoke", "--build", build,
-                        "--out", out, "--figure", os.path.join(work, "figure")], check=True, cwd=repo,
+                        "--out", out, "--figure", os.path.join(work, "figure"), "--cache", os.path.join(work, "cache")],
+                       check=True, cwd=repo,
                        capture_output=True, text=True)
         d = json.load(open(out))
         assert os.path.getsize(os.path.join(work, "figure.png")) > 0
