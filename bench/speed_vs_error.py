@@ -199,7 +199,7 @@ def main():
     # The probes first, then the runs of the reference, 2e-6 s (production) and 5e-6 s (screening).
     order = sorted(dts, key=lambda dt: (dt not in (min(dts), 2e-6, 5e-6), dt))
     with tempfile.TemporaryDirectory() as work, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        probes = {(law, dt): pool.submit(probe_rows, law, dt) for dt in dts for law in laws}
+        probes = {(law, dt): pool.submit(probe_rows, law, dt) for dt in order for law in laws}
         driven = {(law, dt, s): pool.submit(driven_run, law, dt, s, work)
                   for dt in order for law in laws for s in range(1, seeds + 1)}
         rows = [r for key in sorted(probes) for r in (probes[key].result() or [])]
