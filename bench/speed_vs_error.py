@@ -58,6 +58,7 @@ amplitude_d = 0.5
 PHASE_OBSERVABLES = ("pair_restitution", "wall_restitution", "capture_speed")
 SEED_OBSERVABLES = ("balance_error", "mean_q6", "mean_z", "q6_l1", "z_l1")
 DISTINGUISHABLE_SE = 2.0
+PRODUCTION_DT, SCREENING_DT = 2e-6, 5e-6  # s: the scales' step, and the candidate for screening runs
 
 
 def cpu_run(cmd, log):
@@ -196,12 +197,22 @@ def main():
         return cached(f"driven-{driven_tag}-{law}-{dt!r}-{seed}",
                       lambda: driven_structure(vdwgran, law, dt, seed, driven_seconds, work))
 
-    # The probes first, then the runs of the reference, 2e-6 s (production) and 5e-6 s (screening).
-    order = sorted(dts, key=lambda dt: (dt not in (min(dts), 2e-6, 5e-6), dt))
+    # What the production (2e-6 s) and screening (5e-6 s) steps need first, so that a cut-off
+    # make has answered them: their probes and the reference's, their runs, the other probes,
+    # the reference's runs, the other runs.
+    first = [dt for dt in dts if dt in (min(dts), PRODUCTION_DT, SCREENING_DT)]
+    rest = [dt for dt in dts if dt not in first]
     with tempfile.TemporaryDirectory() as work, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        probes = {(law, dt): pool.submit(probe_rows, law, dt) for dt in order for law in laws}
-        driven = {(law, dt, s): pool.submit(driven_run, law, dt, s, work)
-                  for dt in order for law in laws for s in range(1, seeds + 1)}
+        probes, driven = {}, {}
+        def submit_runs(dt_list):
+            for dt in dt_list:
+                for law in laws:
+                    for s in range(1, seeds + 1):
+                        driven[(law, dt, s)] = pool.submit(driven_run, law, dt, s, work)
+        probes.update({(law, dt): pool.submit(probe_rows, law, dt) for dt in first for law in laws})
+        submit_runs([dt for dt in first if dt != min(dts)])
+        probes.update({(law, dt): pool.submit(probe_rows, law, dt) for dt in rest for law in laws})
+        submit_runs([min(dts)] + rest)
         rows = [r for key in sorted(probes) for r in (probes[key].result() or [])]
         runs = {}
         for (law, dt, s), future in sorted(driven.items()):
@@ -225,8 +236,12 @@ def main():
                 r["cost_ns_per_particle_per_simulated_second"] = float(np.mean([x["cpu_ns_per_particle_step"] for x in ok])) / r["dt"]
                 r["driven_N"] = ok[0]["N"]
             r["stats"] = {k: spread(r.get(k, [])) for k in PHASE_OBSERVABLES + SEED_OBSERVABLES}
+        production = next((r for r in law_rows if r["dt"] == PRODUCTION_DT), None)
         for r in law_rows:
             r["vs_reference"] = {k: difference(r["stats"][k], ref["stats"][k]) for k in r["stats"]}
+            if production is not None:  # the L1 distances are to the reference's runs: not here
+                r["vs_production"] = {k: difference(r["stats"][k], production["stats"][k])
+                                      for k in PHASE_OBSERVABLES + ("balance_error", "mean_q6", "mean_z")}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out + ".tmp", "w") as f:
         json.dump({"reference_dt": reference_dt, "phases": phases, "capture_phases": capture_phases, "seeds": seeds,
@@ -315,6 +330,19 @@ def table(rows, reference_dt):
               f"{rel(r, 'capture_speed')} {absolute(r, 'balance_error')} {absolute(r, 'q6_l1')} {absolute(r, 'z_l1')} "
               f"{absolute(r, 'mean_q6')} {absolute(r, 'mean_z')} {cost(r):8.1e}"
               + (f"  ({r['driven_failed'][0]})" if r.get("driven_failed") else ""))
+    print(f"against dt = {PRODUCTION_DT:g} s (production), +- 1 SE:")
+    for r in rows:
+        v = r.get("vs_production")
+        if not v or r["dt"] == PRODUCTION_DT:
+            continue
+        cells = []
+        for key in PHASE_OBSERVABLES + ("balance_error", "mean_q6", "mean_z"):
+            d = v.get(key)
+            if d is None or d["se"] is None:
+                continue
+            x, e = (d["relative"], d["relative_se"]) if key in PHASE_OBSERVABLES else (d["diff"], d["se"])
+            cells.append(f"{key} {x:+.1e}±{e:.0e}{'*' if d['distinguishable'] else ''}")
+        print(f"  {r['law']:8s} {r['dt']:6.0e} " + ", ".join(cells))
     print(f"distinguishable from dt = {reference_dt:g} s at {DISTINGUISHABLE_SE:g} SE:")
     for law in ("shifted", "hamaker"):
         for key in PHASE_OBSERVABLES + SEED_OBSERVABLES:
