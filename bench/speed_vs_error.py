@@ -46,7 +46,7 @@ DTS = [1e-7, 5e-7, 1e-6, 2e-6, 5e-6, 1e-5, 2e-5]
 SETTINGS = {  # dts, phases, capture phases, seeds, driven seconds
     "full": (DTS, 32, 8, 5, 0.05),
     "quick": ([1e-7, 1e-6, 1e-5], 8, 2, 3, 0.05),
-    "smoke": ([1e-6, 1e-5], 4, 1, 2, 0.002),  # seconds: the plumbing only (CTest)
+    "smoke": ([1e-6, 2e-6, 5e-6], 4, 1, 2, 0.002),  # seconds: the plumbing only (CTest)
 }
 DRIVEN = """[particles]
 filling_fraction = 0.20

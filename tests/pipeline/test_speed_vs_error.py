@@ -64,7 +64,7 @@ def smoke(repo, build):
         d = json.load(open(out))
         assert os.path.getsize(os.path.join(work, "figure.png")) > 0
     rows = {(r["law"], r["dt"]): r for r in d["rows"]}
-    assert set(rows) == {(law, dt) for law in ("shifted", "hamaker") for dt in (1e-6, 1e-5)}, sorted(rows)
+    assert set(rows) == {(law, dt) for law in ("shifted", "hamaker") for dt in (1e-6, 2e-6, 5e-6)}, sorted(rows)
     for r in rows.values():
         assert len(r["pair_restitution"]) == d["phases"] and len(r["balance_error"]) == d["seeds"], r
         assert r["stats"]["pair_restitution"]["n"] == d["phases"]
@@ -72,6 +72,8 @@ def smoke(repo, build):
         assert r["stats"]["wall_restitution"]["sd"] > 0  # the onset phase moves a coarse step's rebound
     ref = rows[("shifted", 1e-6)]["vs_reference"]["pair_restitution"]
     assert ref["diff"] == 0.0 and not ref["distinguishable"]
+    assert rows[("shifted", 2e-6)]["vs_production"]["mean_z"]["diff"] == 0.0
+    assert rows[("hamaker", 5e-6)]["vs_production"]["balance_error"]["se"] > 0
 
 
 def main():
