@@ -23,7 +23,7 @@ errors plotted are |difference| (relative to the reference's value for (a) and (
 SE as error bar; open markers are differences within 2 SE (not resolved). Writes
 data/results/speed_vs_error.json (per dt: mean, sd, SE, n, difference and its SE; the samples
 too) and paper/figures/speed_vs_error.{png,pdf}, and prints a table. The reference is the
-smallest dt run. About 15 minutes on one free core.
+smallest dt run. An estimated 6-10 CPU-minutes in all; a cut-off run continues from its cache.
 """
 import argparse
 import concurrent.futures
