@@ -157,14 +157,17 @@ def structure_figure(spec, sweep, points):
     """Figs. 3 and 4: g(r) at three amplitudes (a-c), heat maps of the q6 and Z distributions
     against A (d, e), the paper's marked amplitudes as dashed lines, our phase labels on top."""
     from matplotlib.colors import LogNorm
-    plot = sweep.get("plot", {})
+    # A scale may choose its own panels (sweep.toml [scales.<scale>.plot]): the states of the
+    # paper's panels sit at other amplitudes when our thresholds do.
+    plot = {**sweep.get("plot", {}), **sweep.get("scales", {}).get(spec["scale"], {}).get("plot", {})}
     fig = plt.figure(figsize=(7.2, 6.0))
     gs = fig.add_gridspec(2, 6, height_ratios=[1, 1.25], hspace=0.5, wspace=1.6,
                           left=0.08, right=0.97, top=0.9, bottom=0.17)
     for k, amp in enumerate(plot.get("gr_amplitudes", [])):
         ax = fig.add_subplot(gs[0, 2 * k:2 * k + 2])
         p = find(points, **{"drive.amplitude_d": amp})
-        ax.set_title(f"({'abc'[k]}) A = {amp:.2f}d" + (f": {p.phase}" if p else ""))
+        amp_text = f"{amp:.3f}"[:-1] if f"{amp:.3f}".endswith("0") else f"{amp:.3f}"
+        ax.set_title(f"({'abc'[k]}) A = {amp_text}d" + (f": {p.phase}" if p else ""))
         ax.set_xlabel("r / d")
         if k == 0:
             ax.set_ylabel("g(r)")
