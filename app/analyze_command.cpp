@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "analysis/analyze.hpp"
+#include "app/cli_checks.hpp"
 #include "sim/error.hpp"
 
 namespace vdwgran {
@@ -33,8 +34,7 @@ void run(AnalyzeArguments& a, const CLI::App& sub) {
         "%s: %s, %zu frames (%zu..%zu; averages over %zu..%zu), N = %zu, dense %.3f, "
         "crystalline %.3f of the plug, FCC %.3f HCP %.3f, mean Z dense %.2f, %.3f s/frame\n",
         r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.average_first,
-        r.average_last, r.n_particles,
-        r.mean.dense_fraction, r.mean.plug_crystalline_fraction,
+        r.average_last, r.n_particles, r.mean.dense_fraction, r.mean.plug_crystalline_fraction,
         r.mean.structure_fractions[int(analysis::Structure::kFcc)],
         r.mean.structure_fractions[int(analysis::Structure::kHcp)], r.mean.mean_z_dense,
         r.median_frame_seconds);
@@ -67,7 +67,7 @@ void add_analyze_command(CLI::App& app) {
                   "(default: all of --frames)");
   sub->add_option("--stride", q.stride, "analyse every n-th frame of the range")
       ->default_val(1)
-      ->check(CLI::PositiveNumber);  // parsed as a signed number first: -1 must not wrap
+      ->check(at_least_one());
   sub->add_option("--diameter", args->diameter,
                   "particle diameter in the units of the stored positions (m for vdwgran); "
                   "required when the file has no /parameters/derived/diameter");

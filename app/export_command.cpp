@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "export/export.hpp"
 
 namespace vdwgran {
@@ -28,7 +29,7 @@ void add_export_command(CLI::App& app) {
                   "(default: every frame)");
   sub->add_option("--stride", q->stride, "every n-th frame of the range")
       ->default_val(1)
-      ->check(CLI::PositiveNumber);  // parsed as a signed number first: -1 must not wrap
+      ->check(at_least_one());
   sub->add_option("--length-unit", q->length_unit,
                   "d (particle diameters, the default), m or um; velocities per second "
                   "(xdmf: m only, the units of traj.h5)");
