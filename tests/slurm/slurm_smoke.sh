@@ -152,7 +152,7 @@ make_fig3 "$TMP/slurm" -j3 LAUNCH=cluster/slurm-run >"$TMP/slurm2.log" 2>&1 ||
 say "second make: nothing submitted"
 
 # -- 3. killed launcher, preemption, time limit, resume -----------------------------------------
-RUN_ARGS=(run paper/fig3/scene.toml --threads 1 -q --set 'box.size_d=[16.0,10.0,18.5]'
+RUN_ARGS=(run paper/scene.toml --threads 1 -q --set 'box.size_d=[16.0,10.0,18.5]'
   --set run.steps=300000 --set run.snapshot_every=10000 --set run.thermo_every=1000
   --set drive.amplitude_d=0.4)
 "$VDWGRAN" "${RUN_ARGS[@]}" -o "$TMP/reference" >"$TMP/reference.log" 2>&1 &
