@@ -14,11 +14,12 @@ RERUN     ?=
 CHECK_JOBS ?= 2
 
 FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
-# The crystallization search (paper/search/) and the time step against it (paper/timestep/):
-# drawn like figures, never part of `figures`.
-SEARCH_TARGETS := search timestep
+# The crystallization search (paper/search/), the time step against it (paper/timestep/) and
+# against the growth of a crystal from shared states (paper/growth/): drawn like figures, never
+# part of `figures`.
+SEARCH_TARGETS := search timestep growth
 # They run at SCALE=long unless SCALE is given on the command line.
-search timestep: SCALE = long
+search timestep growth: SCALE = long
 PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_DIR) \
   --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
   --threads $(THREADS)
@@ -51,7 +52,7 @@ progress:
 
 # Core-hours per figure at SCALE from N x steps x the median measured ns per particle-step.
 estimate: $(VDWGRAN)
-	@$(PIPELINE) estimate --scale $(SCALE) $(if $(NS),--ns $(NS)) $(filter $(FIGURE_TARGETS),$(MAKECMDGOALS))
+	@$(PIPELINE) estimate --scale $(SCALE) $(if $(NS),--ns $(NS)) $(filter $(FIGURE_TARGETS) $(SEARCH_TARGETS),$(MAKECMDGOALS))
 
 # Fig. 1 at the default scale (quick), recomputed: three state points, two at a time.
 demo: build

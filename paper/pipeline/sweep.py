@@ -2,7 +2,8 @@
 
 A state point is the paper's scene (paper/scene.toml, the one template) plus `--set` overrides:
 first the scale's sizes and lengths (paper/scales.toml), then what the figure holds fixed and
-one value of every sweep axis (paper/figN/sweep.toml [fixed] and [axes]). Its key
+one value of every sweep axis (paper/figN/sweep.toml [fixed] and [axes]); a sweep whose runs
+start from given states varies the template instead (axis `template`, paper/growth/). Its key
 is the hash `vdwgran info --json` prints for that resolved scene: the simulator owns the one
 canonical form and hash, the pipeline never recomputes them.
 """
@@ -14,13 +15,17 @@ import tomllib
 from pathlib import Path
 
 FIGURES = [f"fig{n}" for n in range(1, 8)]
-# Sweeps drawn like a figure but not one of the paper's (issue 16): the crystallization search
-# and the time step's effect on it.
-SEARCHES = ["search", "timestep"]
+# Sweeps drawn like a figure but not one of the paper's (issue 16): the crystallization search,
+# the time step's effect on it from the gas, and on the growth of a crystal from shared states.
+SEARCHES = ["search", "timestep", "growth"]
 TARGETS = FIGURES + SEARCHES
 SCALES = ["smoke", "quick", "long", "paper"]
 # The paper's scene, relative to paper/: the template of every figure and of the search.
 TEMPLATE = "scene.toml"
+# The one axis that is not a scene key: a sweep that starts its runs from given states
+# (paper/growth/) varies the template itself, each value a scene file relative to the sweep's
+# folder (one resolved scene with init.mode = "explicit", positions and velocities included).
+TEMPLATE_AXIS = "template"
 # The H_shift readings of PHYSICS.md, for HSHIFT="..." (any number is accepted too).
 HSHIFT_READINGS = ["energy", "3.125e5", "3.125e6", "paper-printed"]
 
@@ -174,6 +179,18 @@ def vdwgran_info(vdwgran, scene, sets):
     return json.loads(proc.stdout)
 
 
+def point_template(sweep, state, template):
+    """The scene a point starts from: the paper's template, or the file its `template` axis
+    names (relative to the sweep's folder)."""
+    if TEMPLATE_AXIS not in state:
+        return template
+    scene = Path(sweep["dir"]) / str(state[TEMPLATE_AXIS])
+    if not scene.is_file():
+        raise SweepError(f"{sweep['dir']}/sweep.toml: {TEMPLATE_AXIS} = {state[TEMPLATE_AXIS]!r}: "
+                         f"no file {scene}; allowed: scene files relative to {sweep['dir']}")
+    return scene
+
+
 def variant_name(figure, hshift_label, scale):
     """The figure's file name: smoke and quick are the CI and default builds of the same figure
     (figN); a longer scale's figure is kept beside it (figN-long, figN-paper), as is each
@@ -200,7 +217,8 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
     lz = resolved["box"]["size_d"][2]
     length = run_length(sweep, scale, sc)
     scale_dt = sc.get("dt", resolved["run"]["dt"])
-    base = [f"box.size_d={set_text([*sc['box_xy_d'], lz])}"]
+    box = f"box.size_d={set_text([*sc['box_xy_d'], lz])}"
+    base = []
     if "dt" in sc:  # the time step is numerics, not physics: chosen per scale (issue 5)
         base.append(f"run.dt={set_text(sc['dt'])}")
     fixed = sweep.get("fixed", {})
@@ -215,15 +233,18 @@ def expand(paper_dir, figure, scale, vdwgran, hshift=""):
         for state in states(sweep, scale, "axes" if shift is None else "hshift_axes"):
             dt = state.get("run.dt", fixed.get("run.dt", scale_dt))
             steps = length_at(length, scale_dt, dt, sweep)
-            sets = (base + [f"run.{k}={set_text(v)}" for k, v in steps.items()]
-                    + [f"{k}={set_text(v)}" for k, v in state.items()])
+            # A given starting state has its own box (its positions are in it).
+            sets = ([] if TEMPLATE_AXIS in state else [box]) + base
+            sets += [f"run.{k}={set_text(v)}" for k, v in steps.items()]
+            sets += [f"{k}={set_text(v)}" for k, v in state.items() if k != TEMPLATE_AXIS]
             if shift is not None:
                 state["vdw.shift_scale"] = shift
                 sets.append(f"vdw.shift_scale={set_text(shift)}")
-            info = vdwgran_info(vdwgran, template, sets)
+            scene = point_template(sweep, state, template)
+            info = vdwgran_info(vdwgran, scene, sets)
             points.append({"hash": info["scene_hash"], "figure": figure, "scale": scale,
                            "variant": variant_name(figure, label, scale), "state": state,
-                           "template": str(template), "sets": sets,
+                           "template": str(scene), "sets": sets,
                            "analyze_args": analyze_args(scales, sc, sweep),
                            "particles": bool(sweep.get("particles", False)),
                            "N": int(info["derived"]["N"]), "steps": steps["steps"]})

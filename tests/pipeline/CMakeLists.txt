@@ -14,7 +14,8 @@ set(PIPELINE_CASES
     resume_cut_off_run
     search_listed_points
     committed_results_current
-    timestep_keeps_durations)
+    timestep_keeps_durations
+    growth_from_given_states)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

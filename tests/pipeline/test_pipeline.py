@@ -333,6 +333,31 @@ def timestep_keeps_durations(p):
         fail("a time step that does not divide the scale's steps was not refused by name")
 
 
+def growth_from_given_states(p):
+    """A sweep whose template axis names starting states (paper/growth/): at SCALE=smoke each
+    start runs at dt = 2e-6 and 5e-6 s in the start's own box (16 x 10 d, not the scale's),
+    for the scale's duration (2000 and 800 steps), and the paired plot is drawn; a template
+    naming no file is refused by name."""
+    p.make("growth")
+    runs = {}
+    for f in (p.data / "results" / "growth").glob("*.json"):
+        r = json.loads(f.read_text())
+        runs[(r["state"]["template"], r["state"]["run.dt"])] = (r["run"]["steps"],
+                                                                 r["summary"]["box_d"][:2])
+    expect_equal("steps and box per start and dt", runs,
+                 {("starts/smoke.toml", 2e-6): (2000, [16.0, 10.0]),
+                  ("starts/smoke.toml", 5e-6): (800, [16.0, 10.0])})
+    if not (p.figs / "growth.png").exists():
+        fail("growth.png was not drawn")
+    sweep = p.paper / "growth" / "sweep.toml"
+    sweep.write_text(sweep.read_text().replace('template = ["starts/smoke.toml"]',
+                                               'template = ["starts/gone.toml"]').replace(
+        '"starts/smoke.toml"]', '"starts/smoke.toml", "starts/gone.toml"]', 1))
+    out = p.make("growth", expect=2)
+    if "template = 'starts/gone.toml': no file" not in out:
+        fail("a template naming no file was not refused by name")
+
+
 def committed_results_current(p):
     """The committed results are those of today's sweeps: a change to the paper's scene, to a
     figure's [fixed] values or to a scale that moved a committed state point's hash would make
@@ -363,10 +388,11 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, committed_results_current,
-                                 timestep_keeps_durations)}
+                                 timestep_keeps_durations, growth_from_given_states)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
-                    "committed_results_current", "timestep_keeps_durations"}
+                    "committed_results_current", "timestep_keeps_durations",
+                    "growth_from_given_states"}
 
 
 def main():
