@@ -13,7 +13,10 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
   python3-numpy python3-scipy hdf5-tools clang-14 libclang-rt-14-dev python3-ase python3-mdanalysis
 
-.PHONY: all deps build test demo help clean bench bench-peer peer-deps speed-vs-error
+# What `make test` needs beyond the build: a one-node Slurm for slurm.smoke (tests/slurm/).
+TEST_PACKAGES := slurm-wlm munge
+
+.PHONY: all deps test-deps build test demo help clean bench bench-peer peer-deps speed-vs-error
 all: build
 
 # $(call install_missing,PACKAGES): installs those of the Debian packages that are missing
@@ -30,13 +33,16 @@ endef
 deps:
 	$(call install_missing,$(DEBIAN_PACKAGES))
 
+test-deps:
+	$(call install_missing,$(TEST_PACKAGES))
+
 $(BUILD)/CMakeCache.txt:
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
 
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
 
-test: build
+test: build test-deps
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
 clean:
@@ -89,18 +95,12 @@ help:
 	@echo "make bench-peer           the bench scenes in vdwgran and LAMMPS (same model), one core, and the ratio"
 	@echo "make speed-vs-error       error against cost for dt 5e-7 .. 2e-5 s -> paper/figures/speed_vs_error.png"
 	@echo "make paraview-check       ParaView (headless) opens a short run's XDMF sidecar -> $(BUILD)/paraview-run/snapshot.png"
-	@echo "make build | deps | clean"
+	@echo "make build | deps | test-deps | clean"
 	@echo "variables: PYTHON, BUILD, JOBS, BENCH_REPS, BENCH_ONLY (make bench), BENCH_CORE, PEER_CHECK=1 (make bench-peer)"
-	@$(MAKE) --no-print-directory pipeline-help 2>/dev/null || true
-	@$(MAKE) --no-print-directory slurm-help 2>/dev/null || true
+	@$(MAKE) --no-print-directory pipeline-help
+	@$(MAKE) --no-print-directory slurm-help
 
 # The figure pipeline (fig1..fig7, figures, check, log, estimate) and the demo live in paper/.
--include paper/pipeline.mk
+include paper/pipeline.mk
 # Slurm: LAUNCH=slurm, make slurm-test, make slurm-help (cluster/README.md).
--include cluster/cluster.mk
-
-ifeq ($(wildcard paper/pipeline.mk),)
-demo: build
-	$(VDWGRAN) run sim/scenes/demo.toml -o $(BUILD)/demo-run
-	$(VDWGRAN) analyze $(BUILD)/demo-run
-endif
+include cluster/cluster.mk

@@ -11,7 +11,7 @@ export VDWGRAN_PARTITION VDWGRAN_ACCOUNT VDWGRAN_QOS VDWGRAN_TIME VDWGRAN_TIME_M
 .PHONY: slurm-test slurm-help
 
 # The `slurm` CTest test alone: a one-node Slurm on this machine (root), smoke figure through it.
-slurm-test: build
+slurm-test: build test-deps
 	cd $(BUILD) && ctest --output-on-failure -L slurm
 
 slurm-help:

@@ -1,5 +1,5 @@
-# The Slurm launcher against a real one-node Slurm on localhost (label `slurm`): installs
-# slurm-wlm and munge if missing, starts the daemons in a temporary folder, makes a smoke figure
+# The Slurm launcher against a real one-node Slurm on localhost (label `slurm`): with slurm-wlm
+# and munge (installed by `make test-deps`, which `make test` runs), starts the daemons in a temporary folder, makes a smoke figure
 # through cluster/slurm-run and compares it with a local run bit for bit, then preempts and
 # signals a longer run and checks that it resumes to the local run's state. Needs root; where
 # the daemons cannot start it exits 77, which CTest reports as skipped, never as passed.

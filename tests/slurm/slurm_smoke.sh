@@ -3,7 +3,7 @@
 #
 #   tests/slurm/slurm_smoke.sh VDWGRAN
 #
-# 1. installs Debian's slurm-wlm and munge when missing, starts a one-node Slurm on localhost
+# 1. with Debian's slurm-wlm and munge (make test-deps installs them), starts a one-node Slurm on localhost
 #    in a temporary folder (cluster/local-slurm: munged, slurmctld, slurmd, generated slurm.conf);
 # 2. makes Fig. 3 at SCALE=smoke twice, locally and with LAUNCH=cluster/slurm-run (make -j3, one
 #    job per state point), and requires the same state hash and the same summary.json bytes for
@@ -14,7 +14,7 @@
 #    signal its time limit would (scancel --signal=TERM --batch: vdwgran checkpoints, the
 #    launcher submits the next job with --resume); the final state must equal a local run's;
 # 4. stops the daemons (also on failure).
-# Exit 0 passed, 1 failed, 77 skipped (no root, packages not installable, or the daemons would
+# Exit 0 passed, 1 failed, 77 skipped (no root, the packages not installed, or the daemons would
 # not start here): CTest shows 77 as skipped, never as passed.
 set -euo pipefail
 
@@ -40,13 +40,8 @@ missing=()
 for p in slurm-wlm munge; do
   dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q '^install ok installed' || missing+=("$p")
 done
-if [ ${#missing[@]} -gt 0 ]; then
-  say "installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt_install() { apt-get install -y -qq -o DPkg::Lock::Timeout=300 "${missing[@]}" >/dev/null; }
-  apt_install || { apt-get update -qq -o DPkg::Lock::Timeout=300 && apt_install; } ||
-    skip "apt-get could not install ${missing[*]} (no package archive reachable?)"
-fi
+# Installing is the Makefile's (make test-deps, part of make test), never the test's.
+[ ${#missing[@]} -eq 0 ] || skip "${missing[*]} not installed: make test-deps installs them"
 
 TMP=$(mktemp -d /tmp/vdwgran-slurm-test.XXXXXX)
 PIDS=()
