@@ -5,6 +5,7 @@ points (swept values and the committed result file of each), its sweep.toml and 
 numbers (paper/paper_values.toml). It reads nothing else.
 """
 import json
+import re
 import sys
 import tomllib
 
@@ -64,8 +65,7 @@ def paper_values(spec):
 def threshold_marks(spec, figure=None):
     """The paper's thresholds of Fig. 3 or 4 as plot marks: {"A_0": 0.385, ...}."""
     table = paper_values(spec).get(figure or spec["figure"], {}).get("thresholds", {})
-    return {name.split()[0].replace("0", "_0").replace("1", "_1").replace("2", "_2"): a
-            for name, a in table.items()}
+    return {re.sub(r"(\d)$", r"_\1", name.split()[0]): a for name, a in table.items()}
 
 
 def q6_marks(spec):
