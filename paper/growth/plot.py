@@ -2,7 +2,8 @@
 
 Top: the crystalline fraction of all particles over the 4 s after each start (one panel per
 start), one line per dt. Bottom: per start, the growth rate (least-squares slope of that
-fraction over the run) and the change of the largest solid cluster at each dt; and, per dt,
+fraction over the run) and the change of the largest solid cluster at each dt (grey), their
+mean over the starts with its standard error (black); and, per dt,
 the mean over the starts of the paired difference from the reference step (sweep.toml [plot])
 with its standard error (sd / sqrt(n)) and z, the mean over its standard error. A start's
 runs share their first frame, so their difference is the time step's alone plus the chaos of
@@ -63,6 +64,13 @@ for k, (label, value) in enumerate(OBSERVABLES):
         ys = [value(by[(s, dt)]) if (s, dt) in by else None for dt in dts]
         ax.plot([i for i, y in enumerate(ys) if y is not None], [y for y in ys if y is not None],
                 color="0.6", lw=0.7, marker="o", ms=3, zorder=1)
+    for i, dt in enumerate(dts):  # the mean over the starts, +- its standard error
+        v = np.asarray([value(by[(s, dt)]) for s in starts if (s, dt) in by
+                        and value(by[(s, dt)]) is not None], float)
+        if len(v):
+            se = v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else 0.0
+            ax.errorbar(i + 0.12, v.mean(), yerr=se, color="k", marker="s", ms=4, capsize=3,
+                        zorder=3)
     for i, dt in enumerate(dts):
         diffs = [value(by[(s, dt)]) - value(by[(s, reference)]) for s in starts
                  if (s, dt) in by and (s, reference) in by
@@ -86,7 +94,7 @@ print("\n".join(lines))
 s = points[0].summary
 seconds = sorted({round(p.result["run"]["steps"] * p["run.dt"], 9) for p in points})
 fig.suptitle(f"Growth from shared starts at A = {s['parameters']['amplitude_d']:g} d: each start "
-             f"(grey lines) at each dt; coloured: paired difference from {reference:g} s", fontsize=8.5)
+             f"(grey) at each dt, their mean (black); coloured: paired difference from {reference:g} s", fontsize=8.5)
 note = (f"SCALE={spec['scale']}: box {' x '.join(f'{v:g}' for v in s['box_d'])} d, "
         f"{' / '.join(f'{t:g}' for t in seconds)} s per run from frames of 2e-6 s runs "
         f"(paper/growth/starts/); mean +- standard error of the paired differences over the "
