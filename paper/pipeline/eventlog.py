@@ -72,7 +72,10 @@ def scene_line(rd):
             sc = tomllib.load(f)
     except (OSError, ValueError):
         return "(no scene.toml)"
-    return (f"phi {sc['particles']['filling_fraction']:g}, A {sc['drive']['amplitude_d']:g} d, "
+    phi = sc["particles"].get("filling_fraction")
+    start = (f"phi {phi:g}" if phi is not None
+             else f"given state of {len(sc.get('init', {}).get('positions_d', []))} particles")
+    return (f"{start}, A {sc['drive']['amplitude_d']:g} d, "
             f"H_shift/H {sc['vdw'].get('shift_scale', '-')}, seed {sc['run']['seed']}, "
             f"box {' x '.join(f'{v:g}' for v in sc['box']['size_d'])} d, "
             f"{sc['run']['steps'] * sc['run']['dt']:g} s")

@@ -349,6 +349,15 @@ def growth_from_given_states(p):
                   ("starts/smoke.toml", 5e-6): (800, [16.0, 10.0])})
     if not (p.figs / "growth.png").exists():
         fail("growth.png was not drawn")
+    # `make progress` on a run of a given state cut off part-way (its folder without done.json).
+    run = next(r for r in (p.data / "runs").iterdir() if (r / "done.json").exists())
+    cut = p.data / "runs" / "0123456789abcdef"
+    shutil.copytree(run, cut)
+    (cut / "done.json").unlink()
+    out = p.make("progress")
+    if "0123456789abcdef" not in out or "given state of 1131 particles" not in out:
+        fail("make progress does not list the cut-off run of a given state")
+    shutil.rmtree(cut)
     sweep = p.paper / "growth" / "sweep.toml"
     sweep.write_text(sweep.read_text().replace('template = ["starts/smoke.toml"]',
                                                'template = ["starts/gone.toml"]').replace(
