@@ -45,6 +45,7 @@ add_custom_target(provenance_header
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/build_info.hpp
   VERBATIM)
 
+add_subdirectory(h5)
 add_subdirectory(sim)
 if(EXISTS ${CMAKE_SOURCE_DIR}/analysis/CMakeLists.txt)
   add_subdirectory(analysis)

@@ -1,6 +1,6 @@
 // Reading H5MD 1.x trajectories and writing analysis.h5: the only file of the analysis that
-// talks to HDF5. Every problem with the input is a vdwgran::InputError naming the file, the
-// object, what was found and what is allowed.
+// talks to HDF5 (through h5/h5.hpp). Every problem with the input is a vdwgran::InputError naming
+// the file, the object, what was found and what is allowed.
 #pragma once
 #include <array>
 #include <cstdint>

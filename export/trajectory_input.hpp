@@ -1,6 +1,7 @@
 // Reading what `vdwgran export` writes out: the frames of a vdwgran traj.h5 (positions,
 // velocities, the walls) and the per-particle arrays of an analysis.h5 beside it. The only
-// file of export/ that talks to HDF5; every problem is an InputError naming the file.
+// file of export/ that talks to HDF5 (through h5/h5.hpp); every problem is an InputError
+// naming the file.
 #pragma once
 #include <array>
 #include <cstdint>

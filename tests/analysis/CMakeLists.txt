@@ -5,13 +5,7 @@ set(VDWGRAN_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with h5py and numpy
 
 add_library(analysis_test_support STATIC support.cpp)
 target_include_directories(analysis_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(analysis_test_support PUBLIC vdwgran_analysis)
-if(TARGET hdf5::hdf5)
-  target_link_libraries(analysis_test_support PRIVATE hdf5::hdf5)
-else()
-  target_include_directories(analysis_test_support PRIVATE ${HDF5_C_INCLUDE_DIRS})
-  target_link_libraries(analysis_test_support PRIVATE ${HDF5_C_LIBRARIES})
-endif()
+target_link_libraries(analysis_test_support PUBLIC vdwgran_analysis PRIVATE vdwgran_h5)
 
 set(H5PY_DIR ${CMAKE_CURRENT_BINARY_DIR}/h5py)
 set(H5PY_TRAJ ${H5PY_DIR}/traj.h5)

@@ -1,11 +1,9 @@
 #include "support.hpp"
 
-#include <hdf5.h>
-
 #include <cmath>
-#include <stdexcept>
 
 #include "analysis/neighbors.hpp"
+#include "h5/h5.hpp"
 
 namespace vdwgran::analysis::test {
 
@@ -215,136 +213,71 @@ Configuration random_packing(std::size_t n, double phi, std::uint64_t seed, int 
   return c;
 }
 
-namespace {
-
-void check(herr_t s, const char* what) {
-  if (s < 0) throw std::runtime_error(std::string("test H5MD writer: ") + what);
-}
-
-hid_t group(hid_t loc, const char* name) {
-  return H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-}
-
-void dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims, const void* data) {
-  hid_t space = dims.empty() ? H5Screate(H5S_SCALAR)
-                             : H5Screate_simple(int(dims.size()), dims.data(), nullptr);
-  hid_t d = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
-  H5Dclose(d);
-  H5Sclose(space);
-}
-
-// Fixed-length strings; null_pad writes them as the simulator does (exactly as wide as the
-// longest, H5T_STR_NULLPAD, so "periodic" has no terminator), else null-terminated.
-void string_attribute(hid_t obj, const char* name, const std::vector<std::string>& values,
-                      bool scalar, bool null_pad = false) {
-  std::size_t width = 1;
-  for (const auto& v : values) width = std::max(width, v.size() + (null_pad ? 0 : 1));
-  std::string raw(width * values.size(), '\0');
-  for (std::size_t k = 0; k < values.size(); ++k)
-    raw.replace(k * width, values[k].size(), values[k]);
-  hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, width);
-  if (null_pad) H5Tset_strpad(t, H5T_STR_NULLPAD);
-  const hsize_t n = values.size();
-  hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
-  hid_t a = H5Acreate2(obj, name, t, space, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Awrite(a, t, raw.data()), name);
-  H5Aclose(a);
-  H5Sclose(space);
-  H5Tclose(t);
-}
-
-void double_attribute(hid_t obj, const char* name, double v) {
-  hid_t space = H5Screate(H5S_SCALAR);
-  hid_t a = H5Acreate2(obj, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
-  H5Aclose(a);
-  H5Sclose(space);
-}
-
-void int_attribute(hid_t obj, const char* name, std::vector<int> v) {
-  const hsize_t n = v.size();
-  hid_t space = n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr);
-  hid_t a = H5Acreate2(obj, name, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT);
-  check(H5Awrite(a, H5T_NATIVE_INT, v.data()), name);
-  H5Aclose(a);
-  H5Sclose(space);
-}
-
-}  // namespace
-
 void write_h5md(const H5mdFile& f) {
-  hid_t file = H5Fcreate(f.path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw std::runtime_error("cannot create " + f.path);
+  using h5::Handle;
+  // Strings null-terminated, except the boundary: null-padded, exactly as wide as the longest,
+  // as the simulator writes it ("periodic" without a terminator).
+  const auto terminated = h5::StringType::terminated;
+  const Handle file = h5::create_file(f.path);
   if (f.write_h5md_group) {
-    hid_t h = group(file, "h5md");
-    int_attribute(h, "version", {1, 1});
-    hid_t author = group(h, "author");
-    string_attribute(author, "name", {"test"}, true);
-    hid_t creator = group(h, "creator");
-    string_attribute(creator, "name", {"analysis-test"}, true);
-    string_attribute(creator, "version", {"0"}, true);
-    H5Gclose(creator);
-    H5Gclose(author);
-    H5Gclose(h);
+    const Handle h = h5::create_group(file, "h5md");
+    h5::write_attribute(h, "version", std::vector<int>{1, 1});
+    const Handle author = h5::create_group(h, "author");
+    h5::write_attribute(author, "name", "test", terminated);
+    const Handle creator = h5::create_group(h, "creator");
+    h5::write_attribute(creator, "name", "analysis-test", terminated);
+    h5::write_attribute(creator, "version", "0", terminated);
   }
-  hid_t particles = group(file, "particles");
-  hid_t all = group(particles, "all");
-  hid_t box = group(all, "box");
-  int_attribute(box, "dimension", {3});
-  std::vector<std::string> boundary;
-  for (int k = 0; k < 3; ++k) boundary.push_back(f.box.periodic[k] ? "periodic" : "none");
-  string_attribute(box, "boundary", boundary, false, true);
   const std::size_t nf = f.frames.size();
   const std::size_t n = nf > 0 ? f.frames[0].size() : 0;
-  std::vector<std::int64_t> steps(nf);
-  std::vector<double> times(nf);
-  for (std::size_t k = 0; k < nf; ++k) {
-    steps[k] = static_cast<std::int64_t>(k) * 1000;
-    times[k] = k * 1e-3;
-  }
-  const double edges[3] = {f.box.length[0] * f.diameter, f.box.length[1] * f.diameter,
-                           f.box.length[2] * f.diameter};
-  if (f.time_dependent_box) {
-    hid_t e = group(box, "edges");
-    std::vector<double> v;
-    for (std::size_t k = 0; k < nf; ++k) v.insert(v.end(), edges, edges + 3);
-    dataset(e, "step", H5T_NATIVE_INT64, {nf}, steps.data());
-    dataset(e, "time", H5T_NATIVE_DOUBLE, {nf}, times.data());
-    dataset(e, "value", H5T_NATIVE_DOUBLE, {nf, 3}, v.data());
-    H5Gclose(e);
-  } else {
-    dataset(box, "edges", H5T_NATIVE_DOUBLE, {3}, edges);
-  }
-  hid_t position = group(all, "position");
-  dataset(position, "step", H5T_NATIVE_INT64, {nf}, steps.data());
-  dataset(position, "time", H5T_NATIVE_DOUBLE, {nf}, times.data());
-  if (f.write_position_value) {
-    std::vector<double> v;
-    for (const Positions& frame : f.frames) {
-      for (const Vec3& p : frame) {
-        v.push_back(p.x * f.diameter);
-        v.push_back(p.y * f.diameter);
-        v.push_back(p.z * f.diameter);
-      }
+  {
+    const Handle particles = h5::create_group(file, "particles");
+    const Handle all = h5::create_group(particles, "all");
+    const Handle box = h5::create_group(all, "box");
+    h5::write_attribute(box, "dimension", 3);
+    std::vector<std::string> boundary;
+    for (int k = 0; k < 3; ++k) boundary.push_back(f.box.periodic[k] ? "periodic" : "none");
+    h5::write_attribute(box, "boundary", boundary, h5::StringType::padded);
+    std::vector<std::int64_t> steps(nf);
+    std::vector<double> times(nf);
+    for (std::size_t k = 0; k < nf; ++k) {
+      steps[k] = static_cast<std::int64_t>(k) * 1000;
+      times[k] = k * 1e-3;
     }
-    dataset(position, "value", H5T_NATIVE_DOUBLE, {nf, n, 3}, v.data());
+    const std::vector<double> edges = {f.box.length[0] * f.diameter, f.box.length[1] * f.diameter,
+                                       f.box.length[2] * f.diameter};
+    if (f.time_dependent_box) {
+      const Handle e = h5::create_group(box, "edges");
+      std::vector<double> v;
+      for (std::size_t k = 0; k < nf; ++k) v.insert(v.end(), edges.begin(), edges.end());
+      h5::write_dataset(e, "step", steps);
+      h5::write_dataset(e, "time", times);
+      h5::write_dataset(e, "value", v, {nf, 3});
+    } else {
+      h5::write_dataset(box, "edges", edges);
+    }
+    const Handle position = h5::create_group(all, "position");
+    h5::write_dataset(position, "step", steps);
+    h5::write_dataset(position, "time", times);
+    if (f.write_position_value) {
+      std::vector<double> v;
+      for (const Positions& frame : f.frames) {
+        for (const Vec3& p : frame) {
+          v.push_back(p.x * f.diameter);
+          v.push_back(p.y * f.diameter);
+          v.push_back(p.z * f.diameter);
+        }
+      }
+      h5::write_dataset(position, "value", v, {nf, n, 3});
+    }
   }
-  H5Gclose(position);
-  H5Gclose(box);
-  H5Gclose(all);
-  H5Gclose(particles);
-  hid_t parameters = group(file, "parameters");
-  string_attribute(parameters, "scene_hash", {f.scene_hash}, true);
-  string_attribute(parameters, "scene", {"[particles]\n"}, true);
-  hid_t derived = group(parameters, "derived");
-  if (f.write_diameter) double_attribute(derived, "diameter", f.diameter);
-  double_attribute(derived, "N", static_cast<double>(n));
-  double_attribute(derived, "amplitude_d", 0.5);
-  H5Gclose(derived);
-  H5Gclose(parameters);
-  H5Fclose(file);
+  const Handle parameters = h5::create_group(file, "parameters");
+  h5::write_attribute(parameters, "scene_hash", f.scene_hash, terminated);
+  h5::write_attribute(parameters, "scene", "[particles]\n", terminated);
+  const Handle derived = h5::create_group(parameters, "derived");
+  if (f.write_diameter) h5::write_attribute(derived, "diameter", f.diameter);
+  h5::write_attribute(derived, "N", static_cast<double>(n));
+  h5::write_attribute(derived, "amplitude_d", 0.5);
 }
 
 }  // namespace vdwgran::analysis::test

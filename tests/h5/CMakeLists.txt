@@ -1,3 +1,10 @@
+# The HDF5 layer (h5/, issue 18): round trips, errors naming file and object, no identifier
+# left open on a throw, files opened without locks.
+add_executable(test_h5 test_h5.cpp)
+target_link_libraries(test_h5 PRIVATE vdwgran_h5 GTest::gtest_main)
+add_test(NAME h5.test_h5 COMMAND test_h5)
+set_tests_properties(h5.test_h5 PROPERTIES LABELS "unit")
+
 # Crafted HDF5 inputs for `vdwgran analyze` (issue 19): the corpus tests/h5/bad, each refused
 # with its exit status and message; and the reader fuzzed through files damaged from a seed.
 add_test(NAME h5.bad_inputs
