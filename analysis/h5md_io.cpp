@@ -30,13 +30,11 @@ constexpr std::size_t kMaxParticles = 100000000;
 // A time axis (step or time) of n samples: an array of n values, or a scalar increment with an
 // optional offset attribute (H5MD 1.1 time-dependent data with constant increments).
 template <class T>
-std::vector<T> read_time_axis(const std::string& file, hid_t loc, const std::string& path,
+std::vector<T> read_time_axis(const std::string& file, const Handle& loc, const std::string& path,
                               std::size_t n) {
-  const Handle d(H5Dopen2(loc, path.c_str(), H5P_DEFAULT));
+  const Handle d = h5::try_open(loc, path);
   if (!d.valid()) damaged(file, path);
-  const Handle space(H5Dget_space(d));
-  if (H5Sget_simple_extent_type(space) != H5S_SIMPLE &&
-      H5Sget_simple_extent_type(space) != H5S_SCALAR) {
+  if (h5::is_null_dataspace(d)) {
     fail(file, "dataset /" + path + " holds no values (an empty, null dataspace); expected [" +
                    std::to_string(n) + "] (one entry per frame) or a scalar increment");
   }
@@ -77,7 +75,7 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   if (kind == h5::Probe::not_hdf5)
     fail(path, "is not an HDF5 file (an H5MD trajectory is expected)");
   h_->file = h5::open_file(path, h5::Mode::read);
-  const hid_t f = h_->file;
+  const Handle& f = h_->file;
   using h5::is_dataset;
   using h5::is_group;
 
@@ -227,16 +225,9 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
   }
   if (is_group(f, "parameters/derived")) {
     const Handle p = h5::open_object(f, "parameters/derived");
-    std::vector<std::string> names;
-    const herr_t listed = H5Aiterate2(
-        p, H5_INDEX_NAME, H5_ITER_INC, nullptr,
-        [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
-          static_cast<std::vector<std::string>*>(data)->emplace_back(name);
-          return 0;
-        },
-        &names);
-    if (listed < 0) damaged(path, "parameters/derived (its attributes)");
-    for (const std::string& name : names) {
+    const auto names = h5::attribute_names(p);
+    if (!names) damaged(path, "parameters/derived (its attributes)");
+    for (const std::string& name : *names) {
       const auto v = h5::read_attribute_values<double>(p, name);
       if (v && v->size() == 1) hd.derived[name] = (*v)[0];
     }
@@ -246,64 +237,22 @@ H5mdReader::H5mdReader(const std::string& path, const std::string& group)
 
 H5mdReader::~H5mdReader() = default;
 
-namespace {
-
-// Whether HDF5 holds stored data for frame `frame` of a [frames][N][3] dataset: a frame that
-// was declared (the dataset extended) but never written reads as the fill value, zeros, which
-// would pass for particles piled at the origin.
-bool frame_written(hid_t dataset, std::size_t frame, std::size_t n) {
-  const Handle plist(H5Dget_create_plist(dataset));
-  const H5D_layout_t layout = H5Pget_layout(plist);
-  if (layout == H5D_COMPACT) return true;
-  if (layout != H5D_CHUNKED) {
-    H5D_space_status_t status{};
-    return H5Dget_space_status(dataset, &status) >= 0 && status == H5D_SPACE_STATUS_ALLOCATED;
-  }
-  hsize_t chunk[3] = {1, 1, 1};
-  if (H5Pget_chunk(plist, 3, chunk) != 3) return true;  // not [frames][N][3]: let the read decide
-  auto stored = [&](hsize_t row_chunk) {
-    for (hsize_t k = 0; k < 3; k += chunk[2]) {
-      const hsize_t offset[3] = {frame - frame % chunk[0], row_chunk * chunk[1], k};
-      unsigned filters = 0;
-      haddr_t address = HADDR_UNDEF;
-      hsize_t size = 0;
-      if (H5Dget_chunk_info_by_coord(dataset, offset, &filters, &address, &size) < 0 ||
-          address == HADDR_UNDEF) {
-        return false;
-      }
-    }
-    return true;
-  };
-  // The chunks of the frame's rows: all of them, or 4096 spread over them and the last.
-  const hsize_t row_chunks = (n + chunk[1] - 1) / chunk[1];
-  const hsize_t step = std::max<hsize_t>(1, row_chunks / 4096);
-  for (hsize_t c = 0; c < row_chunks; c += step)
-    if (!stored(c)) return false;
-  return stored(row_chunks - 1);
-}
-
-}  // namespace
-
 std::vector<double> H5mdReader::positions(std::size_t frame) const {
   const TrajectoryHeader& hd = header_;
-  const Handle d(H5Dopen2(h_->file, h_->position_value.c_str(), H5P_DEFAULT));
+  const Handle d = h5::try_open(h_->file, h_->position_value);
   if (!d.valid()) damaged(hd.path, h_->position_value);
-  if (!frame_written(d, h_->position_time_series ? frame : 0, hd.n_particles)) {
+  // A frame declared but never written reads as zeros, which would pass for particles piled
+  // at the origin.
+  if (!h5::row_stored(d, h_->position_time_series ? frame : 0)) {
     fail(hd.path, "frame " + std::to_string(frame) + " of /" + h_->position_value +
                       " was declared but never written (no data stored: the writer stopped "
                       "or the dataset was extended); choose other --frames");
   }
-  std::vector<double> out(hd.n_particles * 3);
   try {
-    if (h_->position_time_series) {
-      h5::read_row_into(d, frame, H5T_NATIVE_DOUBLE, out.data());
-    } else {
-      h5::read_into(d, H5T_NATIVE_DOUBLE, out.data());
-    }
+    return h_->position_time_series ? h5::read_row<double>(d, frame) : h5::read_all<double>(d);
   } catch (const h5::ReadError&) {
     fail(hd.path, "cannot read frame " + std::to_string(frame) + " of /" + h_->position_value);
   }
-  return out;
 }
 
 std::array<double, 3> H5mdReader::edges(std::size_t frame) const { return h_->box_edges[frame]; }
@@ -314,20 +263,21 @@ std::array<double, 3> H5mdReader::edges(std::size_t frame) const { return h_->bo
 namespace {
 
 // The numbers of analysis.h5 in the native types, its strings variable-length UTF-8.
-void attribute(hid_t obj, const std::string& name, double value) {
+void attribute(const Handle& obj, const std::string& name, double value) {
   h5::write_attribute(obj, name, value);
 }
 
-void attribute(hid_t obj, const std::string& name, int value) {
+void attribute(const Handle& obj, const std::string& name, int value) {
   h5::write_attribute(obj, name, value);
 }
 
-void attribute(hid_t obj, const std::string& name, const std::string& value) {
+void attribute(const Handle& obj, const std::string& name, const std::string& value) {
   h5::write_attribute(obj, name, value, h5::StringType::variable);
 }
 
 // rows of equal length as a [rows][cols] dataset.
-void write_rows(hid_t loc, const std::string& name, const std::vector<std::vector<double>>& rows) {
+void write_rows(const Handle& loc, const std::string& name,
+                const std::vector<std::vector<double>>& rows) {
   const std::size_t cols = rows.empty() ? 0 : rows[0].size();
   std::vector<double> flat;
   flat.reserve(rows.size() * cols);
@@ -342,7 +292,7 @@ std::vector<double> per_frame(const AnalysisReport& r, F get) {
   return v;
 }
 
-void write_thresholds(hid_t g, const AnalysisOptions& o) {
+void write_thresholds(const Handle& g, const AnalysisOptions& o) {
   const PhaseThresholds& t = o.phase;
   attribute(g, "rc_d", o.rc_d);
   attribute(g, "solid_rc_d", o.solid_rc_d);
@@ -371,7 +321,7 @@ bool is_analysis_file(const std::string& path) {
 
 void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
   Handle file = h5::create_file(path);
-  const hid_t f = file;
+  const Handle& f = file;
   attribute(f, "schema", kSchemaVersion);
   attribute(f, "creator", std::string("vdwgran analyze"));
   attribute(f, "input", r.input_path);
@@ -545,9 +495,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     h5::write_dataset(g, "z", a.z);
     h5::write_dataset(g, "solid_bonds", a.solid_bonds);
     h5::write_dataset(g, "crystalline", a.crystalline);
-    h5::write_dataset(g, "structure", a.structure);
     {
-      const Handle d = h5::open_dataset(g, "structure");
+      const Handle d = h5::write_dataset(g, "structure", a.structure);
       attribute(d, "legend", std::string(kStructureLegend));
       attribute(d, "method",
                 std::string("adaptive common-neighbour analysis "
@@ -559,8 +508,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     h5::write_dataset(g, "solid_cluster_label", a.solid_cluster_label);
     h5::write_dataset(g, "dense_cluster_label", a.dense_cluster_label);
   }
-  h5::check_write(H5Fflush(f, H5F_SCOPE_GLOBAL), f, "");
-  if (file.close() < 0) throw h5::WriteError(path, "", h5::reason());
+  h5::flush(file);
+  h5::close_file(file);
 }
 
 }  // namespace vdwgran::analysis

@@ -17,14 +17,16 @@ using h5::Handle;
 }
 
 // A numeric attribute of one value of the object at `object`; nullopt when either is absent.
-std::optional<double> number_attribute(hid_t loc, const std::string& object, const char* name) {
+std::optional<double> number_attribute(const Handle& loc, const std::string& object,
+                                       const char* name) {
   if (!h5::exists(loc, object)) return std::nullopt;
   return h5::read_attribute<double>(h5::open_object(loc, object), name);
 }
 
 // The strings of an attribute of the object at `object`, fixed- or variable-length, scalar or
 // array; empty when either is absent.
-std::vector<std::string> string_attribute(hid_t loc, const std::string& object, const char* name) {
+std::vector<std::string> string_attribute(const Handle& loc, const std::string& object,
+                                          const char* name) {
   if (!h5::exists(loc, object)) return {};
   return h5::read_string_attribute_values(h5::open_object(loc, object), name)
       .value_or(std::vector<std::string>{});
@@ -44,7 +46,7 @@ TrajectoryInput::TrajectoryInput(const std::string& path) : h_(std::make_unique<
   if (kind == h5::Probe::not_hdf5)
     fail(path, "is not an HDF5 file (a vdwgran traj.h5 is expected)");
   h_->file = h5::open_file(path, h5::Mode::read);
-  const hid_t f = h_->file;
+  const Handle& f = h_->file;
   using h5::exists;
   if (!exists(f, "h5md")) fail(path, "is not an H5MD file (no /h5md)");
 
@@ -188,24 +190,17 @@ std::optional<DatasetShape> dataset_shape(const std::string& file, const std::st
   const Handle f = h5::try_open_file(file, h5::Mode::read);
   if (!f.valid()) return std::nullopt;
   const std::string rel = path.empty() || path[0] != '/' ? path : path.substr(1);
-  try {
-    if (!h5::exists(f, rel)) return std::nullopt;
-  } catch (const h5::ReadError&) {
-    return std::nullopt;  // damaged there: the sidecar names no such dataset
-  }
-  const Handle ds(H5Dopen2(f, rel.c_str(), H5P_DEFAULT));
+  const Handle ds = h5::try_open(f, rel);
   if (!ds.valid()) return std::nullopt;
-  const Handle type(H5Dget_type(ds));
-  const H5T_class_t cls = H5Tget_class(type);
-  const std::size_t size = H5Tget_size(type);
+  const h5::ElementType type = h5::element_type(ds);
   DatasetShape s;
   for (hsize_t d : h5::dims(ds)) s.dims.push_back(std::size_t(d));
-  s.precision = size;
-  if (cls == H5T_FLOAT) {
+  s.precision = type.size;
+  if (type.type_class == h5::ElementType::floating) {
     s.number_type = "Float";
-  } else if (cls == H5T_INTEGER) {
-    const bool is_signed = H5Tget_sign(type) == H5T_SGN_2;
-    s.number_type = size == 1 ? (is_signed ? "Char" : "UChar") : (is_signed ? "Int" : "UInt");
+  } else if (type.type_class == h5::ElementType::integer) {
+    s.number_type =
+        type.size == 1 ? (type.is_signed ? "Char" : "UChar") : (type.is_signed ? "Int" : "UInt");
   }
   if (s.number_type.empty()) return std::nullopt;
   return s;

@@ -197,10 +197,12 @@ std::size_t string_width(const std::vector<std::string>& values, StringType type
 
 namespace {
 
+// Without locks, and without failing where the file system has none. HDF5 before 1.10.7 has no
+// such call; HDF5_USE_FILE_LOCKING=FALSE in the environment does it there.
 Handle file_access(Format format) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
 #if H5_VERSION_GE(1, 10, 7)
-  H5Pset_file_locking(fapl, 0, 1);
+  H5Pset_file_locking(fapl, false, true);
 #endif
   if (format == Format::v18) H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18);
   return fapl;
@@ -237,6 +239,16 @@ Handle create_file(const std::string& path, Format format) {
   return f;
 }
 
+void flush(hid_t file) { check_write(H5Fflush(file, H5F_SCOPE_GLOBAL), file, ""); }
+
+void close_file(Handle& file) {
+  const std::string name = file_name(file);
+  if (file.close() < 0) {
+    const std::string why = reason();
+    throw OutputError("cannot write " + name + " (closing it failed: " + why + ")");
+  }
+}
+
 // ---- objects -------------------------------------------------------------------------------
 
 bool exists(hid_t loc, const std::string& path) {
@@ -268,6 +280,15 @@ H5I_type_t type_of(hid_t loc, const std::string& path) {
 }
 
 }  // namespace
+
+Handle try_open(hid_t loc, const std::string& path) {
+  try {
+    if (!exists(loc, path)) return Handle();
+  } catch (const ReadError&) {
+    return Handle();
+  }
+  return Handle(H5Oopen(loc, path.c_str(), H5P_DEFAULT));
+}
 
 bool is_group(hid_t loc, const std::string& path) { return type_of(loc, path) == H5I_GROUP; }
 bool is_dataset(hid_t loc, const std::string& path) { return type_of(loc, path) == H5I_DATASET; }
@@ -310,11 +331,33 @@ std::vector<hsize_t> dims(hid_t dataset) {
   return d;
 }
 
+bool is_null_dataspace(hid_t dataset) {
+  const Handle space(H5Dget_space(dataset));
+  const H5S_class_t c = space.valid() ? H5Sget_simple_extent_type(space) : H5S_NO_CLASS;
+  return c != H5S_SIMPLE && c != H5S_SCALAR;
+}
+
 std::string format_dims(const std::vector<hsize_t>& d) {
   if (d.empty()) return "[] (scalar)";
   std::string s;
   for (hsize_t k : d) s += "[" + std::to_string(k) + "]";
   return s;
+}
+
+// ---- types ---------------------------------------------------------------------------------
+
+ElementType element_type(hid_t dataset) {
+  ElementType e;
+  const Handle type(H5Dget_type(dataset));
+  if (!type.valid()) return e;
+  e.size = H5Tget_size(type);
+  const H5T_class_t c = H5Tget_class(type);
+  if (c == H5T_FLOAT) e.type_class = ElementType::floating;
+  if (c == H5T_INTEGER) {
+    e.type_class = ElementType::integer;
+    e.is_signed = H5Tget_sign(type) == H5T_SGN_2;
+  }
+  return e;
 }
 
 // ---- attributes ----------------------------------------------------------------------------
@@ -361,6 +404,19 @@ void write_attribute(hid_t obj, const std::string& name, const std::vector<std::
   const std::size_t width = string_width(values, type);
   const Handle t = string_type(type, width);
   write_attribute_raw(obj, name, t, shape, pack(values, width).data());
+}
+
+std::optional<std::vector<std::string>> attribute_names(hid_t obj) {
+  std::vector<std::string> names;
+  const herr_t listed = H5Aiterate2(
+      obj, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+        return 0;
+      },
+      &names);
+  if (listed < 0) return std::nullopt;
+  return names;
 }
 
 Handle open_numeric_attribute(hid_t obj, const std::string& name) {
@@ -444,6 +500,50 @@ Handle write_string_dataset(hid_t loc, const std::string& name, const std::strin
   return write_dataset_raw(loc, name, t, t, {}, pack({value}, width).data());
 }
 
+Handle create_extensible_dataset(hid_t loc, const std::string& name, hid_t type,
+                                 const std::vector<hsize_t>& inner, hsize_t chunk_rows) {
+  std::vector<hsize_t> shape{0}, max{H5S_UNLIMITED}, chunk{chunk_rows};
+  for (hsize_t d : inner) shape.push_back(d), max.push_back(d), chunk.push_back(d);
+  const Handle space(H5Screate_simple(int(shape.size()), shape.data(), max.data()));
+  const Handle plist(H5Pcreate(H5P_DATASET_CREATE));
+  check_write(H5Pset_chunk(plist, int(chunk.size()), chunk.data()), loc, name);
+  return checked_write(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, plist, H5P_DEFAULT),
+                       loc, name);
+}
+
+namespace {
+
+// The dimensions of a dataset that has rows; a WriteError for a scalar or unreadable one.
+std::vector<hsize_t> row_dims(hid_t dataset) {
+  std::vector<hsize_t> d = dims(dataset);
+  if (d.empty())
+    throw WriteError(file_name(dataset), object_path(dataset, ""), "it has no rows (a scalar)");
+  return d;
+}
+
+}  // namespace
+
+void set_rows(hid_t dataset, hsize_t rows) {
+  std::vector<hsize_t> d = row_dims(dataset);
+  d[0] = rows;
+  check_write(H5Dset_extent(dataset, d.data()), dataset, "");
+}
+
+void write_row(hid_t dataset, hsize_t row, hid_t mem_type, const void* data) {
+  std::vector<hsize_t> count = row_dims(dataset);
+  if (row >= count[0])
+    throw WriteError(file_name(dataset), object_path(dataset, ""),
+                     "it has no row " + std::to_string(row));
+  std::vector<hsize_t> start(count.size(), 0);
+  start[0] = row, count[0] = 1;
+  const Handle file_space(H5Dget_space(dataset));
+  const Handle mem_space(H5Screate_simple(int(count.size()), count.data(), nullptr));
+  check_write(
+      H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+      dataset, "");
+  check_write(H5Dwrite(dataset, mem_type, mem_space, file_space, H5P_DEFAULT, data), dataset, "");
+}
+
 Handle open_numeric_dataset(hid_t loc, const std::string& path) {
   Handle d = open_dataset(loc, path);
   const Handle type(H5Dget_type(d));
@@ -479,6 +579,46 @@ void read_row_into(hid_t dataset, hsize_t row, hid_t mem_type, void* out) {
                           nullptr) < 0 ||
       H5Dread(dataset, mem_type, mem_space, file_space, H5P_DEFAULT, out) < 0)
     fail_read(dataset, "", "cannot read row " + std::to_string(row) + " of " + name);
+}
+
+bool row_stored(hid_t dataset, hsize_t row) {
+  const Handle plist(H5Dget_create_plist(dataset));
+  const H5D_layout_t layout = H5Pget_layout(plist);
+  if (layout == H5D_COMPACT) return true;
+  if (layout != H5D_CHUNKED) {
+    H5D_space_status_t status{};
+    return H5Dget_space_status(dataset, &status) >= 0 && status == H5D_SPACE_STATUS_ALLOCATED;
+  }
+  hsize_t chunk[3] = {1, 1, 1};
+  const std::vector<hsize_t> d = dims(dataset);
+  if (H5Pget_chunk(plist, 3, chunk) != 3 || d.size() != 3 || d[1] == 0) return true;
+  auto stored = [&](hsize_t row_chunk) {
+    for (hsize_t k = 0; k < d[2]; k += chunk[2]) {
+      const hsize_t offset[3] = {row - row % chunk[0], row_chunk * chunk[1], k};
+      unsigned filters = 0;
+      haddr_t address = HADDR_UNDEF;
+      hsize_t size = 0;
+      if (H5Dget_chunk_info_by_coord(dataset, offset, &filters, &address, &size) < 0 ||
+          address == HADDR_UNDEF)
+        return false;
+    }
+    return true;
+  };
+  const hsize_t row_chunks = (d[1] + chunk[1] - 1) / chunk[1];
+  const hsize_t step = std::max<hsize_t>(1, row_chunks / 4096);
+  for (hsize_t c = 0; c < row_chunks; c += step)
+    if (!stored(c)) return false;
+  return stored(row_chunks - 1);
+}
+
+std::vector<unsigned char> read_native_bytes(hid_t dataset) {
+  const Handle type(H5Dget_type(dataset));
+  const Handle native(type.valid() ? H5Tget_native_type(type, H5T_DIR_ASCEND) : -1);
+  if (!native.valid())
+    fail_read(dataset, "", "cannot read the type of dataset " + object_path(dataset, ""));
+  std::vector<unsigned char> bytes(value_count(dataset) * H5Tget_size(native));
+  if (!bytes.empty()) read_into(dataset, native, bytes.data());
+  return bytes;
 }
 
 std::string read_string_dataset(hid_t loc, const std::string& path) {

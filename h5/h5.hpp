@@ -6,7 +6,8 @@
 //
 // Errors: a failed read is a ReadError (an InputError: exit status 2), a failed write a
 // WriteError (an OutputError: exit status 2); each carries the file and the object's path in
-// it. Reads of things that may legitimately be absent return std::optional instead.
+// it (a file that cannot be created or closed: an OutputError naming it). Reads of things that
+// may legitimately be absent return std::optional or an invalid Handle instead.
 #pragma once
 #include <hdf5.h>
 
@@ -34,8 +35,8 @@ struct WriteError : OutputError {
 };
 
 // Owns one HDF5 identifier (file, group, dataset, attribute, datatype, dataspace, property
-// list) and closes it with the matching call. Converts to hid_t for the HDF5 calls the
-// helpers below do not cover.
+// list) and closes it with the matching call. Converts to hid_t, which the helpers below take
+// (a predefined type such as native_type<double>() is an hid_t that is never closed).
 class Handle {
  public:
   Handle() = default;
@@ -96,8 +97,13 @@ Probe probe(const std::string& path);
 // HDF5 cannot open it; open_file throws a ReadError naming the file.
 Handle try_open_file(const std::string& path, Mode mode);
 Handle open_file(const std::string& path, Mode mode);
-// Creates (truncates) PATH without file locks; WriteError "cannot create PATH: reason".
+// Creates (truncates) PATH without file locks; OutputError "cannot create PATH: reason".
 Handle create_file(const std::string& path, Format format = Format::default_format);
+// Writes what HDF5 holds of the file to it; WriteError naming the file.
+void flush(hid_t file);
+// Closes the file, the only way to know that every byte reached it: OutputError "cannot write
+// PATH (closing it failed: reason)".
+void close_file(Handle& file);
 
 // ---- objects -------------------------------------------------------------------------------
 
@@ -106,6 +112,9 @@ Handle create_file(const std::string& path, Format format = Format::default_form
 bool exists(hid_t loc, const std::string& path);
 bool is_group(hid_t loc, const std::string& path);
 bool is_dataset(hid_t loc, const std::string& path);
+// The group or dataset at path; an invalid handle when it is missing, damaged or cannot be
+// opened, for callers with their own words for that ("not a vdwgran trajectory").
+Handle try_open(hid_t loc, const std::string& path);
 // ReadError when path is missing or cannot be opened.
 Handle open_object(hid_t loc, const std::string& path);
 Handle open_group(hid_t loc, const std::string& path);
@@ -114,6 +123,8 @@ Handle open_dataset(hid_t loc, const std::string& path);
 Handle create_group(hid_t loc, const std::string& name);
 // The dimensions of a dataset's dataspace; {} for a scalar or null one.
 std::vector<hsize_t> dims(hid_t dataset);
+// Whether the dataspace is null (no values, not even a scalar), or unreadable.
+bool is_null_dataspace(hid_t dataset);
 // "[3][2]", or "[] (scalar)".
 std::string format_dims(const std::vector<hsize_t>& dims);
 
@@ -142,10 +153,22 @@ hid_t native_type() {
     static_assert(sizeof(T) == 0, "no HDF5 type for this C++ type");
 }
 
-// How strings are stored: fixed-length, exactly as wide as the longest and null-padded (a
-// "periodic" in 8 bytes, as the simulator writes them); fixed-length with a terminator
-// (null-terminated C strings, one byte wider); or variable-length UTF-8.
-enum class StringType { padded, terminated, variable };
+// What a dataset's elements are, for a reader that only describes them (an XDMF sidecar).
+struct ElementType {
+  enum Class { integer, floating, other } type_class = other;
+  std::size_t size = 0;  // bytes
+  bool is_signed = false;
+};
+ElementType element_type(hid_t dataset);
+
+// How strings are stored, all fixed-length but the last:
+// - padded: exactly as wide as the longest and null-padded ("periodic" in 8 bytes: the
+//   simulator's attributes);
+// - unterminated: exactly as wide as the value, marked null-terminated (HDF5's C string type
+//   as it comes) but without room for the terminator (the simulator's TOML datasets);
+// - terminated: null-terminated C strings, one byte wider than the longest;
+// - variable: variable-length UTF-8 (analysis.h5).
+enum class StringType { padded, unterminated, terminated, variable };
 
 // ---- attributes ----------------------------------------------------------------------------
 // The writers replace an attribute of the same name.
@@ -170,6 +193,9 @@ void write_attribute(hid_t obj, const std::string& name, const char* value,
 // An array of strings, [n].
 void write_attribute(hid_t obj, const std::string& name, const std::vector<std::string>& values,
                      StringType type = StringType::padded);
+
+// The names of obj's attributes in name order; nullopt when HDF5 cannot list them (damaged).
+std::optional<std::vector<std::string>> attribute_names(hid_t obj);
 
 // A numeric attribute (any integer or float type), open for reading; an invalid handle when
 // it is absent or not numeric.
@@ -220,6 +246,15 @@ Handle write_dataset(hid_t loc, const std::string& name, const std::vector<std::
 Handle write_string_dataset(hid_t loc, const std::string& name, const std::string& value,
                             StringType type = StringType::padded);
 
+// An extensible dataset [rows][inner...], zero rows to begin with, chunked by chunk_rows rows
+// (an H5MD time series' step, time or value); WriteError when it cannot be created.
+Handle create_extensible_dataset(hid_t loc, const std::string& name, hid_t type,
+                                 const std::vector<hsize_t>& inner, hsize_t chunk_rows);
+// Grows or shrinks the dataset to `rows` rows; WriteError when HDF5 cannot.
+void set_rows(hid_t dataset, hsize_t rows);
+// Writes row `row` (an existing one) from data of mem_type; WriteError when it fails.
+void write_row(hid_t dataset, hsize_t row, hid_t mem_type, const void* data);
+
 // A numeric dataset (any integer or float type), open for reading: ReadError naming the file
 // and the dataset when it is missing, cannot be opened or is not numeric.
 Handle open_numeric_dataset(hid_t loc, const std::string& path);
@@ -231,15 +266,30 @@ void read_into(hid_t dataset, hid_t mem_type, void* out);
 std::size_t row_size(hid_t dataset);
 void read_row_into(hid_t dataset, hsize_t row, hid_t mem_type, void* out);
 
+// Whether HDF5 holds stored data for row `row` of a chunked [rows][n][k] dataset: a row that
+// was declared (the dataset extended) but never written reads as the fill value (zeros, which
+// would pass for particles piled at the origin). It looks up every chunk of the row, or 4096
+// of them spread over it and the last. True for other shapes and for compact data; for
+// contiguous data, whether HDF5 allocated it.
+bool row_stored(hid_t dataset, hsize_t row);
+// All values in the native form of the stored type, as bytes (to hash what is stored,
+// whatever its type); ReadError when the read fails.
+std::vector<unsigned char> read_native_bytes(hid_t dataset);
+
+// All values of an open dataset, converted to T.
+template <class T>
+std::vector<T> read_all(hid_t dataset) {
+  std::vector<T> out(value_count(dataset));
+  if (!out.empty()) read_into(dataset, native_type<T>(), out.data());
+  return out;
+}
 // A whole numeric dataset converted to T, and its dimensions.
 template <class T>
 std::vector<T> read_dataset(hid_t loc, const std::string& path,
                             std::vector<hsize_t>* shape = nullptr) {
   const Handle d = open_numeric_dataset(loc, path);
-  std::vector<T> out(value_count(d));
-  if (!out.empty()) read_into(d, native_type<T>(), out.data());
   if (shape != nullptr) *shape = dims(d);
-  return out;
+  return read_all<T>(d);
 }
 // Row `row` of a numeric dataset, converted to T.
 template <class T>

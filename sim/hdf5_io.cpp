@@ -20,84 +20,67 @@ using h5::Handle;
 class Series {
  public:
   Series() = default;
-  static Series create(hid_t parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type,
+  static Series create(const Handle& parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type,
                        const char* unit) {
     Series s(std::move(inner), value_type);
     s.group_ = h5::create_group(parent, name);
-    s.step_ = make(s.group_, "step", {}, H5T_NATIVE_INT64, 4096);
-    s.time_ = make(s.group_, "time", {}, H5T_NATIVE_DOUBLE, 4096);
+    s.step_ = h5::create_extensible_dataset(s.group_, "step", h5::native_type<std::int64_t>(), {}, 4096);
+    s.time_ = h5::create_extensible_dataset(s.group_, "time", h5::native_type<double>(), {}, 4096);
     hsize_t per_frame = 1;
     for (hsize_t d : s.inner_) per_frame *= d;
-    s.value_ = make(s.group_, "value", s.inner_, value_type, per_frame > 1 ? 1 : 4096);
+    s.value_ = h5::create_extensible_dataset(s.group_, "value", value_type, s.inner_, per_frame > 1 ? 1 : 4096);
     if (unit) h5::write_attribute(s.value_, "unit", unit);
     h5::write_attribute(s.time_, "unit", "s");
     return s;
   }
-  // An existing series of a file opened for writing; false when it is not there.
-  static bool open(hid_t parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type, Series& out) {
-    if (H5Lexists(parent, name.c_str(), H5P_DEFAULT) <= 0) return false;
+  // An existing series of a file opened for writing; false when it is not there or its value
+  // rows are not of the shape `inner`.
+  static bool open(const Handle& parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type,
+                   Series& out) {
     Series s(std::move(inner), value_type);
-    s.group_ = Handle(H5Gopen2(parent, name.c_str(), H5P_DEFAULT));
+    s.group_ = h5::try_open(parent, name);
     if (!s.group_.valid()) return false;
-    s.step_ = Handle(H5Dopen2(s.group_, "step", H5P_DEFAULT));
-    s.time_ = Handle(H5Dopen2(s.group_, "time", H5P_DEFAULT));
-    s.value_ = Handle(H5Dopen2(s.group_, "value", H5P_DEFAULT));
+    s.step_ = h5::try_open(s.group_, "step");
+    s.time_ = h5::try_open(s.group_, "time");
+    s.value_ = h5::try_open(s.group_, "value");
     if (!s.step_.valid() || !s.time_.valid() || !s.value_.valid()) return false;
+    // Rows of another shape would make append() read past the caller's row.
+    const std::vector<hsize_t> d = h5::dims(s.value_);
+    if (d.empty() || !std::equal(d.begin() + 1, d.end(), s.inner_.begin(), s.inner_.end())) return false;
     s.frames_ = std::min({extent(s.step_), extent(s.time_), extent(s.value_)});
     out = std::move(s);
     return true;
   }
   void append(long step, double time, const void* value) {
-    std::int64_t st = step;
-    append_one(step_, {}, H5T_NATIVE_INT64, &st);
-    append_one(time_, {}, H5T_NATIVE_DOUBLE, &time);
-    append_one(value_, inner_, value_type_, value);
+    const std::int64_t st = step;
+    append_one(step_, h5::native_type<std::int64_t>(), &st);
+    append_one(time_, h5::native_type<double>(), &time);
+    append_one(value_, value_type_, value);
     ++frames_;
   }
   // Keeps the rows whose step is <= `step` (the steps increase along a series).
   void truncate_after(long step) {
-    std::vector<std::int64_t> steps(static_cast<std::size_t>(frames_));
-    if (frames_ > 0) h5::read_into(step_, H5T_NATIVE_INT64, steps.data());
+    const std::vector<std::int64_t> steps = h5::read_all<std::int64_t>(step_);
     long keep = 0;
     while (keep < frames_ && steps[std::size_t(keep)] <= step) ++keep;
-    for (hid_t ds : {step_.get(), time_.get(), value_.get()}) {
-      std::vector<hsize_t> dims = h5::dims(ds);
-      if (dims.empty()) dims.resize(1);
-      dims[0] = hsize_t(keep);
-      h5::check_write(H5Dset_extent(ds, dims.data()), ds, "");
-    }
+    for (const Handle* ds : {&step_, &time_, &value_}) h5::set_rows(*ds, hsize_t(keep));
     frames_ = keep;
   }
   void close() { step_.close(), time_.close(), value_.close(), group_.close(); }
 
  private:
   Series(std::vector<hsize_t> inner, hid_t value_type) : inner_(std::move(inner)), value_type_(value_type) {}
-  static long extent(hid_t ds) {
+  static long extent(const Handle& ds) {
     const std::vector<hsize_t> dims = h5::dims(ds);
-    return dims.empty() || dims.size() > 8 ? 0 : long(dims[0]);
+    return dims.empty() ? 0 : long(dims[0]);
   }
-  static Handle make(hid_t g, const char* name, const std::vector<hsize_t>& inner, hid_t type, hsize_t chunk_frames) {
-    std::vector<hsize_t> dims{0}, max{H5S_UNLIMITED}, chunk{chunk_frames};
-    for (hsize_t d : inner) dims.push_back(d), max.push_back(d), chunk.push_back(d);
-    const Handle space(H5Screate_simple(int(dims.size()), dims.data(), max.data()));
-    const Handle plist(H5Pcreate(H5P_DATASET_CREATE));
-    H5Pset_chunk(plist, int(chunk.size()), chunk.data());
-    Handle ds(H5Dcreate2(g, name, type, space, H5P_DEFAULT, plist, H5P_DEFAULT));
-    if (!ds.valid()) h5::fail_write(g, name);
-    return ds;
-  }
-  void append_one(hid_t ds, const std::vector<hsize_t>& inner, hid_t type, const void* data) {
-    std::vector<hsize_t> dims{hsize_t(frames_ + 1)}, start{hsize_t(frames_)}, count{1};
-    for (hsize_t d : inner) dims.push_back(d), start.push_back(0), count.push_back(d);
-    h5::check_write(H5Dset_extent(ds, dims.data()), ds, "");
-    const Handle file_space(H5Dget_space(ds));
-    H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
-    const Handle mem_space(H5Screate_simple(int(count.size()), count.data(), nullptr));
-    h5::check_write(H5Dwrite(ds, type, mem_space, file_space, H5P_DEFAULT, data), ds, "");
+  void append_one(const Handle& ds, hid_t type, const void* data) {
+    h5::set_rows(ds, hsize_t(frames_ + 1));
+    h5::write_row(ds, hsize_t(frames_), type, data);
   }
 
   std::vector<hsize_t> inner_;
-  hid_t value_type_ = -1;  // a predefined type: not closed
+  hid_t value_type_ = -1;  // a predefined type (h5::native_type): not closed
   Handle group_, step_, time_, value_;
   long frames_ = 0;
 };
@@ -120,8 +103,13 @@ const Observable kObservables[] = {
 // the thermo rows).
 const char* const kWallPosition = "wall_position";
 
+// Counts as unsigned 64-bit integers, the rest as doubles.
+hid_t value_type(const Observable& o) {
+  return o.integer ? h5::native_type<std::uint64_t>() : h5::native_type<double>();
+}
+
 // A time-independent element: one value per particle, [N].
-void write_per_particle(hid_t group, const char* name, const std::vector<double>& values, const char* unit) {
+void write_per_particle(const Handle& group, const char* name, const std::vector<double>& values, const char* unit) {
   const Handle ds = h5::write_dataset(group, name, values);
   h5::write_attribute(ds, "unit", unit);
 }
@@ -140,31 +128,31 @@ struct TrajectoryWriter::Impl {
 
   // Opens every series of `file` (after create or reopen); false when one is missing.
   bool open_series() {
+    const hid_t real = h5::native_type<double>();
     bool ok = false;
     {
-      const Handle all(H5Gopen2(file, "particles/all", H5P_DEFAULT));
+      const Handle all = h5::try_open(file, "particles/all");
       if (!all.valid()) return false;
-      ok = Series::open(all, "position", {hsize_t(n), 3}, H5T_NATIVE_DOUBLE, position) &&
-           Series::open(all, "velocity", {hsize_t(n), 3}, H5T_NATIVE_DOUBLE, velocity);
+      ok = Series::open(all, "position", {hsize_t(n), 3}, real, position) &&
+           Series::open(all, "velocity", {hsize_t(n), 3}, real, velocity);
     }
-    const Handle obs(H5Gopen2(file, "observables", H5P_DEFAULT));
+    const Handle obs = h5::try_open(file, "observables");
     if (!obs.valid()) return false;
     for (const auto& o : kObservables) {
       Series s;
-      ok = ok && Series::open(obs, o.name, {}, o.integer ? H5T_NATIVE_UINT64 : H5T_NATIVE_DOUBLE, s);
+      ok = ok && Series::open(obs, o.name, {}, value_type(o), s);
       observables[o.name] = std::move(s);
     }
-    has_walls = Series::open(obs, kWallPosition, {2}, H5T_NATIVE_DOUBLE, walls);
+    has_walls = Series::open(obs, kWallPosition, {2}, real, walls);
     return ok;
   }
   void close_all() {
     position.close(), velocity.close(), walls.close();
     for (auto& [k, s] : observables) s.close();
-    if (file.valid() && file.close() < 0)
-      throw OutputError("cannot write " + part + " (closing it failed: " + h5::reason() + ")");
+    h5::close_file(file);
   }
   void mark(long step, bool complete) {
-    const Handle params(H5Gopen2(file, "parameters", H5P_DEFAULT));
+    const Handle params = h5::try_open(file, "parameters");
     if (!params.valid()) h5::fail_write(file, "parameters");
     h5::write_attribute(params, "last_step", std::int64_t(step));
     h5::write_attribute(params, "complete", int(complete));
@@ -213,23 +201,22 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
       const Handle edges = h5::write_dataset(box, "edges", std::vector<double>(h.box, h.box + 3));
       h5::write_attribute(edges, "unit", "m");
     }
-    m.position = Series::create(all, "position", {hsize_t(m.n), 3}, H5T_NATIVE_DOUBLE, "m");
-    m.velocity = Series::create(all, "velocity", {hsize_t(m.n), 3}, H5T_NATIVE_DOUBLE, "m s-1");
+    const hid_t real = h5::native_type<double>();
+    m.position = Series::create(all, "position", {hsize_t(m.n), 3}, real, "m");
+    m.velocity = Series::create(all, "velocity", {hsize_t(m.n), 3}, real, "m s-1");
     // Time-independent per-particle elements (every particle alike).
     write_per_particle(all, "diameter", std::vector<double>(m.n, h.diameter), "m");
     write_per_particle(all, "mass", std::vector<double>(m.n, h.mass), "kg");
   }
   {
     const Handle obs = h5::create_group(m.file, "observables");
-    for (const auto& o : kObservables)
-      m.observables[o.name] =
-          Series::create(obs, o.name, {}, o.integer ? H5T_NATIVE_UINT64 : H5T_NATIVE_DOUBLE, o.unit);
-    m.walls = Series::create(obs, kWallPosition, {2}, H5T_NATIVE_DOUBLE, "m");
+    for (const auto& o : kObservables) m.observables[o.name] = Series::create(obs, o.name, {}, value_type(o), o.unit);
+    m.walls = Series::create(obs, kWallPosition, {2}, h5::native_type<double>(), "m");
     m.has_walls = true;
   }
   {
     const Handle params = h5::create_group(m.file, "parameters");
-    h5::write_string_dataset(params, "scene", h.scene_toml);
+    h5::write_string_dataset(params, "scene", h.scene_toml, h5::StringType::unterminated);
     if (h.scene_toml.size() < 60000) h5::write_attribute(params, "scene", h.scene_toml);
     h5::write_attribute(params, "scene_hash", h.scene_hash);
     {
@@ -240,7 +227,7 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
     for (const auto& [name, value] : h.provenance) h5::write_attribute(prov, name, value);
   }
   m.mark(-1, false);
-  H5Fflush(m.file, H5F_SCOPE_GLOBAL);
+  h5::flush(m.file);
 }
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& path, long step) {
@@ -261,7 +248,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& pa
   m.file = h5::try_open_file(m.part, h5::Mode::write);
   if (!m.file.valid()) throw InputError("--resume: " + path + " cannot be opened as HDF5");
   {  // N from the position frames
-    const Handle ds(H5Dopen2(m.file, "particles/all/position/value", H5P_DEFAULT));
+    const Handle ds = h5::try_open(m.file, "particles/all/position/value");
     if (!ds.valid()) throw InputError("--resume: " + path + " has no /particles/all/position/value");
     const std::vector<hsize_t> dims = h5::dims(ds);
     if (dims.size() != 3 || dims[2] != 3)
@@ -273,7 +260,7 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& pa
   if (m.has_walls) m.walls.truncate_after(step);
   for (auto& [k, s] : m.observables) s.truncate_after(step);
   m.mark(step, false);
-  H5Fflush(m.file, H5F_SCOPE_GLOBAL);
+  h5::flush(m.file);
   return w;
 }
 
@@ -338,7 +325,7 @@ void TrajectoryWriter::finish(long step) {
 std::pair<long, bool> trajectory_progress(const std::string& path) {
   const Handle f = h5::try_open_file(path, h5::Mode::read);
   if (!f.valid()) throw InputError("trajectory " + path + " cannot be opened as HDF5 (damaged or not HDF5)");
-  const Handle params(H5Gopen2(f, "parameters", H5P_DEFAULT));
+  const Handle params = h5::try_open(f, "parameters");
   if (!params.valid()) return {-1, false};
   const long last = long(h5::read_attribute<std::int64_t>(params, "last_step").value_or(-1));
   const bool complete = h5::read_attribute<int>(params, "complete").value_or(0) != 0;
@@ -353,26 +340,19 @@ std::map<std::string, SeriesFingerprint> trajectory_fingerprint(const std::strin
   names.push_back(std::string("observables/") + kWallPosition);
   std::map<std::string, SeriesFingerprint> out;
   for (const auto& name : names) {
-    if (H5Lexists(f, name.substr(0, name.find('/')).c_str(), H5P_DEFAULT) <= 0) continue;
-    const Handle g(H5Gopen2(f, name.c_str(), H5P_DEFAULT));
+    const Handle g = h5::try_open(f, name);
     if (!g.valid()) continue;
     SeriesFingerprint fp;
     Fnv1a h;
     for (const char* part : {"step", "time", "value"}) {
-      const Handle ds(H5Dopen2(g, part, H5P_DEFAULT));
+      const Handle ds = h5::try_open(g, part);
       if (!ds.valid()) continue;
-      const Handle type(H5Dget_type(ds));
-      const Handle native(H5Tget_native_type(type, H5T_DIR_ASCEND));
-      const Handle sp(H5Dget_space(ds));
-      const hssize_t count = H5Sget_simple_extent_npoints(sp);
-      std::vector<unsigned char> buf(std::size_t(count) * H5Tget_size(native));
-      if (count > 0) H5Dread(ds, native, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
       if (std::string(part) == "step") {
-        std::vector<std::int64_t> steps(static_cast<std::size_t>(count));
-        if (count > 0) H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data());
+        const std::vector<std::int64_t> steps = h5::read_all<std::int64_t>(ds);
         fp.steps.assign(steps.begin(), steps.end());
       } else {
-        h.add_bytes(buf.data(), buf.size());
+        const std::vector<unsigned char> bytes = h5::read_native_bytes(ds);
+        h.add_bytes(bytes.data(), bytes.size());
       }
     }
     fp.data_hash = h.hex();
@@ -390,7 +370,7 @@ namespace {
 
 // A 1-D dataset of the checkpoint; false when it is missing, not 1-D or unreadable.
 template <class T>
-bool read_array(hid_t loc, const char* name, std::vector<T>& v) {
+bool read_array(const Handle& loc, const char* name, std::vector<T>& v) {
   try {
     std::vector<hsize_t> shape;
     v = h5::read_dataset<T>(loc, name, &shape);
@@ -400,7 +380,7 @@ bool read_array(hid_t loc, const char* name, std::vector<T>& v) {
   }
 }
 
-bool read_string(hid_t loc, const char* name, std::string& out) {
+bool read_string(const Handle& loc, const char* name, std::string& out) {
   try {
     out = h5::read_string_dataset(loc, name);
     return true;
@@ -411,58 +391,59 @@ bool read_string(hid_t loc, const char* name, std::string& out) {
 
 // A scalar attribute into `out`; false when it is missing or not one number.
 template <class T>
-bool read_scalar(hid_t obj, const char* name, T& out) {
+bool read_scalar(const Handle& obj, const char* name, T& out) {
   const auto v = h5::read_attribute<T>(obj, name);
   if (v) out = *v;
   return v.has_value();
 }
 
+void write_checkpoint(const Handle& f, const Checkpoint& c) {
+  const State& s = c.state;
+  const Books& b = s.books;
+  h5::write_attribute(f, "format", c.format);
+  h5::write_attribute(f, "step", std::int64_t(s.step));
+  h5::write_attribute(f, "list_builds", std::int64_t(c.list_builds));
+  h5::write_attribute(f, "initial_energy", c.initial_energy);
+  h5::write_attribute(f, "wall_work", b.wall_work);
+  h5::write_attribute(f, "dissipated", b.dissipated);
+  h5::write_attribute(f, "wall_power_prev", b.wall_power_prev);
+  h5::write_attribute(f, "dissipation_prev", b.dissipation_prev);
+  h5::write_attribute(f, "collisions", std::uint64_t(b.collisions));
+  h5::write_attribute(f, "wall_collisions", std::uint64_t(b.wall_collisions));
+  h5::write_attribute(f, "scene_hash", c.scene_hash);
+  h5::write_attribute(f, "content_hash", c.content_hash);
+  h5::write_attribute(f, "writer", c.writer);
+  h5::write_attribute(f, "rng", "none: random numbers are drawn only at initialisation (run.seed)");
+  h5::write_string_dataset(f, "scene", c.scene_toml, h5::StringType::unterminated);
+  h5::write_string_dataset(f, "scene_canonical", c.scene_canonical, h5::StringType::unterminated);
+  {
+    const Handle st = h5::create_group(f, "state");
+    h5::write_dataset(st, "id", s.id);
+    const char* names[] = {"x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"};
+    const std::vector<double>* arrays[] = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz};
+    for (int k = 0; k < 9; ++k) h5::write_dataset(st, names[k], *arrays[k]);
+    h5::write_dataset(st, "wall_touching", s.wall_touching);
+  }
+  const Handle nb = h5::create_group(f, "neighbours");
+  h5::write_dataset(nb, "reference_x", c.reference_x);
+  h5::write_dataset(nb, "reference_y", c.reference_y);
+  h5::write_dataset(nb, "reference_z", c.reference_z);
+  h5::write_dataset(nb, "touching", c.touching);
+}
+
 }  // namespace
 
+// Written to PATH.tmp, closed (every byte in it), then renamed over PATH; a failure removes
+// PATH.tmp and leaves PATH as it was.
 void write_checkpoint_file(const std::string& path, const Checkpoint& c) {
   const std::string tmp = path + ".tmp";
-  Handle f = h5::create_file(tmp);
   try {
-    const State& s = c.state;
-    const Books& b = s.books;
-    h5::write_attribute(f, "format", c.format);
-    h5::write_attribute(f, "step", std::int64_t(s.step));
-    h5::write_attribute(f, "list_builds", std::int64_t(c.list_builds));
-    h5::write_attribute(f, "initial_energy", c.initial_energy);
-    h5::write_attribute(f, "wall_work", b.wall_work);
-    h5::write_attribute(f, "dissipated", b.dissipated);
-    h5::write_attribute(f, "wall_power_prev", b.wall_power_prev);
-    h5::write_attribute(f, "dissipation_prev", b.dissipation_prev);
-    h5::write_attribute(f, "collisions", std::uint64_t(b.collisions));
-    h5::write_attribute(f, "wall_collisions", std::uint64_t(b.wall_collisions));
-    h5::write_attribute(f, "scene_hash", c.scene_hash);
-    h5::write_attribute(f, "content_hash", c.content_hash);
-    h5::write_attribute(f, "writer", c.writer);
-    h5::write_attribute(f, "rng", "none: random numbers are drawn only at initialisation (run.seed)");
-    h5::write_string_dataset(f, "scene", c.scene_toml);
-    h5::write_string_dataset(f, "scene_canonical", c.scene_canonical);
-    {
-      const Handle st = h5::create_group(f, "state");
-      h5::write_dataset(st, "id", s.id);
-      const char* names[] = {"x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"};
-      const std::vector<double>* arrays[] = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz};
-      for (int k = 0; k < 9; ++k) h5::write_dataset(st, names[k], *arrays[k]);
-      h5::write_dataset(st, "wall_touching", s.wall_touching);
-    }
-    const Handle nb = h5::create_group(f, "neighbours");
-    h5::write_dataset(nb, "reference_x", c.reference_x);
-    h5::write_dataset(nb, "reference_y", c.reference_y);
-    h5::write_dataset(nb, "reference_z", c.reference_z);
-    h5::write_dataset(nb, "touching", c.touching);
+    Handle f = h5::create_file(tmp);
+    write_checkpoint(f, c);
+    h5::close_file(f);
   } catch (...) {
-    f.close();
     std::remove(tmp.c_str());
     throw;
-  }
-  if (f.close() < 0) {
-    const std::string reason = h5::reason();
-    std::remove(tmp.c_str());
-    throw OutputError("cannot write " + tmp + " (closing it failed: " + reason + ")");
   }
   rename_durably(tmp, path);
 }

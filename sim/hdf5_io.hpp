@@ -1,5 +1,5 @@
-// The only file of sim/ that talks to HDF5 (through h5/h5.hpp): the trajectory (H5MD 1.1, docs/INTERFACE.md "traj.h5")
-// and the checkpoint.
+// The only file of sim/ that talks to HDF5 (through h5/h5.hpp): the trajectory (H5MD 1.1,
+// docs/INTERFACE.md "traj.h5") and the checkpoint.
 //
 // Trajectory files: frames are appended to PATH.part. commit() makes PATH a complete copy of
 // what has been appended (copied to PATH.tmp, flushed, renamed), so PATH is at every moment a

@@ -1,5 +1,5 @@
 // Configurations with known answers for the analysis tests: perfect lattices, rotations,
-// random gases, a random dense packing, and a small H5MD writer (tests may use HDF5 directly).
+// random gases, a random dense packing, and a small H5MD writer (through h5/h5.hpp).
 #pragma once
 #include <array>
 #include <cstdint>
