@@ -1,10 +1,12 @@
 // The HDF5 layer (h5/h5.hpp): round trips of each helper, errors that name the file and the
 // object, no identifier left open when a read or a write throws, files opened without locks.
+#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -143,6 +145,156 @@ TEST(H5, DatasetsRoundTrip) {
   EXPECT_EQ(file_name(labels), path);
 }
 
+// The simulator's TOML datasets: HDF5's C string type as it comes (null-terminated) but exactly
+// as wide as the text, and read back whole.
+TEST(H5, UnterminatedStringsKeepEveryCharacter) {
+  const std::string path = scratch("unterminated.h5");
+  const std::string toml = "[particles]\ncount = 10";
+  {
+    const Handle f = create_file(path);
+    write_string_dataset(f, "scene", toml, StringType::unterminated);
+    write_string_dataset(f, "empty", "", StringType::unterminated);
+    write_attribute(f, "hash", std::string("abc"), StringType::unterminated);
+  }
+  const Handle f = open_file(path, Mode::read);
+  EXPECT_EQ(read_string_dataset(f, "scene"), toml);
+  EXPECT_EQ(read_string_dataset(f, "empty"), "");
+  EXPECT_EQ(read_string_attribute(f, "hash"), "abc");
+  const Handle scene = open_dataset(f, "scene");
+  const Handle type(H5Dget_type(scene));
+  EXPECT_EQ(H5Tget_size(type), toml.size());
+  EXPECT_EQ(H5Tget_strpad(type), H5T_STR_NULLTERM);
+  EXPECT_EQ(H5Tget_cset(type), H5T_CSET_ASCII);
+  const Handle empty = open_dataset(f, "empty");
+  const Handle empty_type(H5Dget_type(empty));
+  EXPECT_EQ(H5Tget_size(empty_type), 1u);  // HDF5 has no zero-width strings
+}
+
+// An H5MD time series as the simulator grows it: rows appended one by one, cut back on resume.
+TEST(H5, ExtensibleDatasetsGrowShrinkAndTellUnwrittenRows) {
+  const std::string path = scratch("extensible.h5");
+  const std::vector<double> row0{1, 2, 3, 4, 5, 6}, row1{-1, -2, -3, -4, -5, -6};
+  {
+    const Handle f = create_file(path, Format::v18);
+    const Handle value = create_extensible_dataset(f, "value", native_type<double>(), {2, 3}, 1);
+    const Handle step = create_extensible_dataset(f, "step", native_type<std::int64_t>(), {}, 4096);
+    EXPECT_EQ(dims(value), (std::vector<hsize_t>{0, 2, 3}));
+    for (std::int64_t k = 0; k < 3; ++k) {
+      set_rows(step, hsize_t(k + 1));
+      write_row(step, hsize_t(k), native_type<std::int64_t>(), &k);
+    }
+    set_rows(value, 2);
+    write_row(value, 0, native_type<double>(), row0.data());
+    write_row(value, 1, native_type<double>(), row1.data());
+    set_rows(value, 3);  // declared, never written
+    EXPECT_THROW(write_row(value, 3, native_type<double>(), row0.data()), WriteError);
+    const Handle plist(H5Dget_create_plist(value));
+    hsize_t chunk[3] = {0, 0, 0};
+    EXPECT_EQ(H5Pget_chunk(plist, 3, chunk), 3);
+    EXPECT_EQ(chunk[0], 1u);
+    EXPECT_EQ(chunk[1], 2u);
+    EXPECT_EQ(chunk[2], 3u);
+    const Handle space(H5Dget_space(value));
+    hsize_t max[3] = {0, 0, 0};
+    H5Sget_simple_extent_dims(space, nullptr, max);
+    EXPECT_EQ(max[0], H5S_UNLIMITED);
+    flush(f);
+  }
+  {
+    const Handle f = open_file(path, Mode::read);
+    const Handle value = open_dataset(f, "value");
+    EXPECT_EQ(dims(value), (std::vector<hsize_t>{3, 2, 3}));
+    EXPECT_TRUE(row_stored(value, 0));
+    EXPECT_TRUE(row_stored(value, 1));
+    EXPECT_FALSE(row_stored(value, 2));
+    EXPECT_EQ(read_row<double>(value, 1), row1);
+    EXPECT_EQ(read_dataset<std::int64_t>(f, "step"), (std::vector<std::int64_t>{0, 1, 2}));
+    // The stored bytes in their native form: the int64 steps as they are in memory.
+    const std::vector<std::int64_t> steps{0, 1, 2};
+    const std::vector<unsigned char> bytes = read_native_bytes(open_dataset(f, "step"));
+    ASSERT_EQ(bytes.size(), steps.size() * sizeof(std::int64_t));
+    EXPECT_EQ(std::memcmp(bytes.data(), steps.data(), bytes.size()), 0);
+  }
+  {
+    Handle f = open_file(path, Mode::write);
+    set_rows(open_dataset(f, "value"), 1);
+    set_rows(open_dataset(f, "step"), 0);
+    close_file(f);
+    EXPECT_FALSE(f.valid());
+  }
+  const Handle f = open_file(path, Mode::read);
+  EXPECT_EQ(dims(open_dataset(f, "value")), (std::vector<hsize_t>{1, 2, 3}));
+  EXPECT_EQ(read_row<double>(open_dataset(f, "value"), 0), row0);
+  EXPECT_TRUE(read_dataset<std::int64_t>(f, "step").empty());
+}
+
+// A contiguous dataset is stored whole or not at all: HDF5 allocates it at the first write.
+TEST(H5, ContiguousRowsAreStoredOnceWritten) {
+  const std::string path = scratch("contiguous.h5");
+  {
+    const Handle f = create_file(path);
+    write_dataset(f, "written", std::vector<double>(6, 1.0), {2, 3});
+    const hsize_t shape[2] = {2, 3};
+    const Handle space(H5Screate_simple(2, shape, nullptr));
+    const Handle declared(
+        H5Dcreate2(f, "declared", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_TRUE(declared.valid());
+  }
+  const Handle f = open_file(path, Mode::read);
+  EXPECT_TRUE(row_stored(open_dataset(f, "written"), 0));
+  EXPECT_FALSE(row_stored(open_dataset(f, "declared"), 0));
+}
+
+TEST(H5, ObjectsAttributeNamesAndElementTypes) {
+  const std::string path = scratch("objects.h5");
+  {
+    const Handle f = create_file(path);
+    const Handle g = create_group(f, "derived");
+    write_attribute(g, "mass", 1.0);
+    write_attribute(g, "diameter", 2.0);
+    write_attribute(g, "amplitude_d", 0.5);
+    write_dataset(f, "bytes", std::vector<std::uint8_t>{1, 2});
+    write_dataset(f, "chars", std::vector<std::int8_t>{-1, 2});
+    write_dataset(f, "ints", std::vector<std::int32_t>{-1, 2});
+    write_dataset(f, "ids", std::vector<std::uint32_t>{1, 2});
+    write_dataset(f, "reals", std::vector<float>{1, 2});
+    write_dataset(f, "labels", std::vector<std::string>{"a"});
+    const Handle null_space(H5Screate(H5S_NULL));
+    const Handle null_ds(H5Dcreate2(f, "null", H5T_NATIVE_DOUBLE, null_space, H5P_DEFAULT,
+                                    H5P_DEFAULT, H5P_DEFAULT));
+    ASSERT_TRUE(null_ds.valid());
+  }
+  const Handle f = open_file(path, Mode::read);
+  EXPECT_EQ(attribute_names(open_group(f, "derived")),
+            (std::vector<std::string>{"amplitude_d", "diameter", "mass"}));
+  EXPECT_EQ(attribute_names(f), std::vector<std::string>{});
+  EXPECT_FALSE(try_open(f, "absent").valid());
+  EXPECT_FALSE(try_open(f, "derived/absent/deeper").valid());
+  EXPECT_TRUE(try_open(f, "derived").valid());
+  EXPECT_TRUE(try_open(f, "ints").valid());
+  EXPECT_TRUE(is_null_dataspace(open_dataset(f, "null")));
+  EXPECT_FALSE(is_null_dataspace(open_dataset(f, "ints")));
+  struct Expected {
+    const char* name;
+    ElementType::Class type_class;
+    std::size_t size;
+    bool is_signed;
+  };
+  for (const Expected& e : {Expected{"bytes", ElementType::integer, 1, false},
+                            Expected{"chars", ElementType::integer, 1, true},
+                            Expected{"ints", ElementType::integer, 4, true},
+                            Expected{"ids", ElementType::integer, 4, false},
+                            Expected{"reals", ElementType::floating, 4, true}}) {
+    const ElementType t = element_type(open_dataset(f, e.name));
+    EXPECT_EQ(t.type_class, e.type_class) << e.name;
+    EXPECT_EQ(t.size, e.size) << e.name;
+    if (e.type_class == ElementType::integer) {
+      EXPECT_EQ(t.is_signed, e.is_signed) << e.name;
+    }
+  }
+  EXPECT_EQ(element_type(open_dataset(f, "labels")).type_class, ElementType::other);
+}
+
 TEST(H5, MissingDatasetNamesTheFileAndTheDataset) {
   const std::string path = scratch("missing.h5");
   {
@@ -193,6 +345,8 @@ TEST(H5, NothingStaysOpenWhenAReadOrAWriteThrows) {
     }
     EXPECT_THROW(write_dataset(f, "more", std::vector<double>{1}), OutputError);
     EXPECT_THROW(create_group(f, "group"), WriteError);
+    EXPECT_THROW(set_rows(open_dataset(f, "numbers"), 5), WriteError);
+    EXPECT_THROW(write_row(open_dataset(f, "numbers"), 0, native_type<double>(), "x"), WriteError);
     EXPECT_EQ(H5Fget_obj_count(f, H5F_OBJ_ALL), with_file);
   }
   EXPECT_EQ(open_ids(), before);
@@ -227,55 +381,38 @@ TEST(H5, HandlesMoveAndCloseOnce) {
 }
 
 #if H5_VERSION_GE(1, 10, 7)
+// HDF5 locks a file with flock(); on Lustre and NFS that call fails, and so would every open
+// that asks for it. Here the lock is held by another descriptor (flock locks conflict across
+// descriptors, even within a process): an open that took a lock would be refused, as HDF5's
+// default open is, while ours read, write and re-create the file.
 TEST(H5, FilesAreOpenedWithoutLocks) {
   const std::string path = scratch("locks.h5");
   {
     const Handle f = create_file(path);
     write_dataset(f, "x", std::vector<double>{1, 2});
-    const Handle fapl(H5Fget_access_plist(f));
-    hbool_t use = true, ignore = false;
-    ASSERT_GE(H5Pget_file_locking(fapl, &use, &ignore), 0);
-    EXPECT_FALSE(use) << "create_file";
   }
-  for (Mode mode : {Mode::read, Mode::write}) {
-    const Handle f = open_file(path, mode);
-    const Handle fapl(H5Fget_access_plist(f));
-    hbool_t use = true, ignore = false;
-    ASSERT_GE(H5Pget_file_locking(fapl, &use, &ignore), 0);
-    EXPECT_FALSE(use) << (mode == Mode::read ? "read" : "write");
-  }
-
-  // Another process holds the file open for writing, with HDF5's exclusive lock: a reader
-  // that asks for locks is refused (as on a file system without locks), ours reads it.
-  int ready[2], done[2];
-  ASSERT_EQ(pipe(ready), 0);
-  ASSERT_EQ(pipe(done), 0);
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    const char ok = f >= 0 ? '1' : '0';
-    (void)!write(ready[1], &ok, 1);
-    char go;
-    (void)!read(done[0], &go, 1);
-    _exit(0);
-  }
-  char locked = '0';
-  ASSERT_EQ(read(ready[0], &locked, 1), 1);
-  ASSERT_EQ(locked, '1') << "the child could not open the file";
-  {
-    const Handle ours = open_file(path, Mode::read);
-    EXPECT_EQ(read_dataset<double>(ours, "x"), (std::vector<double>{1, 2}));
-  }
-  const char* env = std::getenv("HDF5_USE_FILE_LOCKING");
-  if (env == nullptr) {
+  const int fd = ::open(path.c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  if (std::getenv("HDF5_USE_FILE_LOCKING") == nullptr) {
     const Handle with_locks(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
-    EXPECT_FALSE(with_locks.valid()) << "HDF5's default locks did not see the writer's lock";
+    EXPECT_FALSE(with_locks.valid()) << "HDF5's default open did not see the lock";
   }
-  const char go = 'x';
-  (void)!write(done[1], &go, 1);
-  int status = 0;
-  waitpid(child, &status, 0);
+  {
+    const Handle f = open_file(path, Mode::read);
+    EXPECT_EQ(read_dataset<double>(f, "x"), (std::vector<double>{1, 2}));
+  }
+  {
+    const Handle f = open_file(path, Mode::write);
+    write_attribute(f, "written", 1);
+  }
+  EXPECT_TRUE(try_open_file(path, Mode::read).valid());
+  {
+    const Handle f = create_file(path, Format::v18);
+    write_dataset(f, "y", std::vector<double>{3});
+  }
+  EXPECT_EQ(read_dataset<double>(open_file(path, Mode::read), "y"), (std::vector<double>{3}));
+  ::close(fd);
 }
 #endif
 
