@@ -41,6 +41,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 
 import h5py
 import numpy as np
@@ -252,6 +253,22 @@ def check(args, work):
           f" largest position difference {np.abs(gap).max() / d:.2e} d")
 
 
+def write_record(path, record):
+    """The medians, merged into PATH (scenes measured earlier and not now are kept), for
+    `make bench`'s peer column: written whole to PATH.tmp, then renamed."""
+    try:
+        with open(path) as f:
+            old = json.load(f)
+    except (OSError, ValueError):
+        old = {}
+    stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    old.update({name: dict(r, measured=stamp) for name, r in record.items()})
+    with open(path + ".tmp", "w") as f:
+        json.dump(old, f, indent=1)
+    os.replace(path + ".tmp", path)
+    print(f"(written to {path}: make bench shows the LAMMPS column from it)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--build", default="build")
@@ -281,11 +298,15 @@ def main():
                 ours[name].append(run_vdwgran(bench_step, name, args.core))
         print(f"{'scene':22s} {'N':>6s} {'vdwgran':>8s} {'LAMMPS':>8s} {'ratio':>6s} {'(range)':>12s}   ns per particle-step,"
               f" one core (core {args.core}), medians of {args.reps}")
+        record = {}
         for name, label, *_ in todo:
             a, b = statistics.median(ours[name]), statistics.median(theirs[name])
             ratios = [y / x for x, y in zip(ours[name], theirs[name])]
             atoms = info(vdwgran, os.path.join(work, f"{name}.toml"))["derived"]["N"]
             print(f"{label:22s} {atoms:6.0f} {a:8.1f} {b:8.1f} {b / a:6.2f} {min(ratios):5.2f}-{max(ratios):5.2f}")
+            record[name] = {"N": atoms, "vdwgran_ns": a, "lammps_ns": b, "ratio": b / a,
+                            "ratio_range": [min(ratios), max(ratios)], "reps": args.reps}
+        write_record(os.path.join(args.build, "bench", "peer.json"), record)
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

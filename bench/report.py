@@ -6,8 +6,9 @@ then slows every column alike). "2t x" is the 2-thread speed-up within one run w
 count alternates every 100 steps (BM_Alternating*: the same state at the same minute, which the
 machine's drifts of up to 1.5x between minutes leave alone); "(medians)" the ratio of the 1- and
 2-thread medians, whose repetitions fall in different minutes. Targets: <= 11 ns (phi = 0.10)
-and <= 18 ns (phi = 0.20) per particle-step on one core, >= 1.8x on two threads. The peer
-(LAMMPS granular, same scene, this machine): 33 and 53 ns.
+and <= 18 ns (phi = 0.20) per particle-step on one core, <= 17 ns in the coexistence state,
+>= 1.8x on two threads. The peer column is LAMMPS on the same scene as `make bench-peer` last
+measured it on this machine (BUILD/bench/peer.json), with the date; "-" where it has not run.
 
 "2 runs x" is what the machine allows two threads: two 1-thread runs of the scene at once
 (BM_TwoRuns*, each on a thread of its own, nothing shared but the hardware) do
@@ -17,18 +18,28 @@ machine that lasts minutes), and the table says so: its 2-thread numbers are the
 quiet machine gives.
 """
 import json
+import os
 import subprocess
 import sys
 
-PEER = {"DiluteGas010": 33.0, "DiluteGas020": 53.0}  # make bench-peer measures them afresh
-TARGET = {"DiluteGas010": 11.0, "DiluteGas020": 18.0}
+TARGET = {"DiluteGas010": 11.0, "DiluteGas020": 18.0, "Coexistence020": 17.0}
 LABEL = {"DiluteGas010": "dilute gas phi=0.10", "DiluteGas020": "dilute gas phi=0.20",
          "DensePlug020": "dense FCC plug phi=0.20", "AmorphousPlug020": "amorphous plug phi=0.20",
          "Coexistence020": "coexistence phi=0.20"}
 
 
+def peer_record(exe):
+    """make bench-peer's last medians, next to bench_step (BUILD/bench/peer.json), or {}."""
+    try:
+        with open(os.path.join(os.path.dirname(exe), "peer.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
+
+
 def main():
     exe, reps = sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else "5"
+    peer = peer_record(exe)
     only = sys.argv[3] if len(sys.argv) > 3 else ""  # a regular expression of scene names
     out = subprocess.run([exe, f"--benchmark_repetitions={reps}", "--benchmark_format=json",
                           f"--benchmark_filter={only or '.'}",
@@ -65,7 +76,7 @@ def main():
         if at_once and median([r["core_ratio"] for r in at_once]) > 1.1:
             uneven.append(f"{LABEL[name]} ({median([r['core_ratio'] for r in at_once]):.2f}x)")
         print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {speedup:5.2f} "
-              f"{TARGET.get(name, float('nan')):7.1f} {PEER.get(name, float('nan')):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
+              f"{TARGET.get(name, float('nan')):7.1f} {peer[name]['lammps_ns'] if name in peer else float('nan'):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
               f"{100 * pick('share_particles'):8.0f}% {100 * pick('share_neighbours'):4.0f}% "
               f"{100 * pick('share_other'):4.0f}% {balance:10.2f}")
@@ -74,6 +85,9 @@ def main():
           f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x; shares of one thread's time:"
           f" pairs = the pair loop, particles = incidence sums, wall forces, kicks and drift,"
           f" nbr = neighbour rebuilds, other = wall positions and books)")
+    print("peer: " + ("; ".join(f"{LABEL.get(n, n)} {r['lammps_ns']:.1f} ns (vdwgran {r['vdwgran_ns']:.1f},"
+                                   f" {r['ratio']:.2f}x, make bench-peer {r['measured'][:10]})"
+                                   for n, r in peer.items()) if peer else "not measured here (make bench-peer)"))
     if uneven:
         print("uneven cores: of two 1-thread runs at once, one took longer than the other by (median) "
               + ", ".join(uneven) + "; the 2-thread numbers of those scenes are below a quiet machine's")
