@@ -12,6 +12,7 @@ add_library(vdwgran_analysis STATIC
   fit.cpp
   phase.cpp
   frame_analysis.cpp
+  frame_metrics.cpp
   analyze.cpp
   summary.cpp
   h5md_io.cpp)

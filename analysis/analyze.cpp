@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "analysis/fit.hpp"
+#include "analysis/frame_metrics.hpp"
 #include "analysis/h5md_io.hpp"
 #include "analysis/summary.hpp"
 #include "sim/error.hpp"
@@ -27,8 +28,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-long long parse_index(const std::string& text, const std::string& spec,
-                      const std::string& option) {
+long long parse_index(const std::string& text, const std::string& spec, const std::string& option) {
   std::size_t used = 0;
   long long v = 0;
   try {
@@ -237,8 +237,7 @@ FrameRange parse_frame_range(const std::string& spec, std::size_t n_frames,
   return FrameRange{static_cast<std::size_t>(first), static_cast<std::size_t>(last)};
 }
 
-FrameRange parse_average_range(const std::string& spec, std::size_t n_frames,
-                               FrameRange analysed) {
+FrameRange parse_average_range(const std::string& spec, std::size_t n_frames, FrameRange analysed) {
   if (spec.empty()) return analysed;
   const FrameRange w = parse_frame_range(spec, n_frames, "--average");
   if (w.first < analysed.first || w.last > analysed.last) {
@@ -329,14 +328,14 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     check_distinct(positions, hd.path, frame);
     require(box.length[0] / options.phase.profile_bin_d <= kMaxBins, "--profile-bin",
             options.phase.profile_bin_d,
-            "at most " + number(kMaxBins) +
-                " bins across the box, Lx = " + number(box.length[0]) + " d");
+            "at most " + number(kMaxBins) + " bins across the box, Lx = " + number(box.length[0]) +
+                " d");
     if (!rdf && options.rdf_r_max_d > 0.0) {
       r.rdf_r_max_used =
           std::min(options.rdf_r_max_d, rdf_r_max_limit(box, options.rdf_normalisation));
-      require(r.rdf_r_max_used / options.rdf_dr_d <= kMaxBins, "--rdf-dr", options.rdf_dr_d,
-              "at most " + number(kMaxBins) +
-                  " bins up to r_max = " + number(r.rdf_r_max_used) + " d");
+      require(
+          r.rdf_r_max_used / options.rdf_dr_d <= kMaxBins, "--rdf-dr", options.rdf_dr_d,
+          "at most " + number(kMaxBins) + " bins up to r_max = " + number(r.rdf_r_max_used) + " d");
       rdf.emplace(r.rdf_r_max_used, options.rdf_dr_d);
       r.rdf_r_max_used = rdf->r_max();
     }
@@ -353,8 +352,7 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
 
     const bool averaged = frame >= average.first && frame <= average.last;
     const auto start = std::chrono::steady_clock::now();
-    FrameAnalysis a =
-        analyze_frame(box, positions, options, rdf && averaged ? &*rdf : nullptr);
+    FrameAnalysis a = analyze_frame(box, positions, options, rdf && averaged ? &*rdf : nullptr);
     const double dt =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     seconds.push_back(dt);
@@ -438,23 +436,12 @@ AnalysisReport analyze_trajectory(const H5mdReader& reader, const AnalysisOption
     }
   }
 
-  FrameMetrics& m = r.mean;
+  // The frame averages (frame_metrics.hpp): value / count summed in frame order.
   const double nf = static_cast<double>(avg.size());
-  for (const FrameRecord& f : avg) {
-    m.dense_fraction += f.metrics.dense_fraction / nf;
-    m.crystalline_fraction += f.metrics.crystalline_fraction / nf;
-    m.dense_crystalline_fraction += f.metrics.dense_crystalline_fraction / nf;
-    m.plug_crystalline_fraction += f.metrics.plug_crystalline_fraction / nf;
-    m.largest_solid_cluster_fraction += f.metrics.largest_solid_cluster_fraction / nf;
-    for (int k = 0; k < kStructureCount; ++k) {
-      m.structure_fractions[k] += f.metrics.structure_fractions[k] / nf;
-    }
-    m.mean_z += f.metrics.mean_z / nf;
-    m.mean_z_dense += f.metrics.mean_z_dense / nf;
-    m.mean_z_crystalline += f.metrics.mean_z_crystalline / nf;
-    m.mean_q6 += f.metrics.mean_q6 / nf;
-    m.mean_q6_dense += f.metrics.mean_q6_dense / nf;
-    m.mean_local_phi += f.metrics.mean_local_phi / nf;
+  for (const FrameMetric& metric : frame_metrics()) {
+    if (!metric.mean) continue;
+    double& mean = r.mean[metric.name];
+    for (const FrameRecord& f : avg) mean += metric.of(f) / nf;
   }
   for (const FrameRecord& f : r.frames) {
     if (f.metrics.largest_solid_cluster >= options.nucleus_size) {
@@ -536,8 +523,7 @@ AnalyzeResult run_analyze(const AnalyzeRequest& q) {
   }
   const FrameRange range = parse_frame_range(q.frames, hd.n_frames);
   const FrameRange average = parse_average_range(q.average, hd.n_frames, range);
-  out.report =
-      analyze_trajectory(reader, q.options, range, average, q.stride, diameter, source);
+  out.report = analyze_trajectory(reader, q.options, range, average, q.stride, diameter, source);
 
   // Both files are complete under temporary names before either is renamed: a failure leaves
   // the old pair (or none), never a new analysis beside an old summary.

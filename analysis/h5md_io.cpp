@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "analysis/frame_metrics.hpp"
 #include "h5/h5.hpp"
 #include "sim/error.hpp"
 
@@ -354,58 +355,7 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     h5::write_dataset(g, "time", time);
     h5::write_dataset(g, "phase", phase);
     h5::write_dataset(g, "phase_reason", reason);
-    h5::write_dataset(g, "dense_fraction",
-                      per_frame(r, [](auto& x) { return x.metrics.dense_fraction; }));
-    h5::write_dataset(g, "crystalline_fraction",
-                      per_frame(r, [](auto& x) { return x.metrics.crystalline_fraction; }));
-    h5::write_dataset(g, "dense_crystalline_fraction",
-                      per_frame(r, [](auto& x) { return x.metrics.dense_crystalline_fraction; }));
-    h5::write_dataset(g, "mean_z", per_frame(r, [](auto& x) { return x.metrics.mean_z; }));
-    h5::write_dataset(g, "mean_z_dense",
-                      per_frame(r, [](auto& x) { return x.metrics.mean_z_dense; }));
-    h5::write_dataset(g, "mean_z_crystalline",
-                      per_frame(r, [](auto& x) { return x.metrics.mean_z_crystalline; }));
-    h5::write_dataset(g, "mean_q6", per_frame(r, [](auto& x) { return x.metrics.mean_q6; }));
-    h5::write_dataset(g, "mean_q6_dense",
-                      per_frame(r, [](auto& x) { return x.metrics.mean_q6_dense; }));
-    h5::write_dataset(g, "mean_local_phi",
-                      per_frame(r, [](auto& x) { return x.metrics.mean_local_phi; }));
-    h5::write_dataset(g, "largest_cluster",
-                      per_frame(r, [](auto& x) { return x.metrics.largest_cluster; }));
-    h5::write_dataset(g, "largest_solid_cluster",
-                      per_frame(r, [](auto& x) { return x.metrics.largest_solid_cluster; }));
-    h5::write_dataset(g, "largest_dense_cluster",
-                      per_frame(r, [](auto& x) { return x.metrics.largest_dense_cluster; }));
-    h5::write_dataset(g, "plug_crystalline_fraction",
-                      per_frame(r, [](auto& x) { return x.metrics.plug_crystalline_fraction; }));
-    h5::write_dataset(g, "largest_solid_cluster_fraction", per_frame(r, [](auto& x) {
-                        return x.metrics.largest_solid_cluster_fraction;
-                      }));
-    h5::write_dataset(g, "plug_fraction",
-                      per_frame(r, [](auto& x) { return x.evidence.plug_fraction; }));
-    h5::write_dataset(g, "plug_local_phi",
-                      per_frame(r, [](auto& x) { return x.evidence.plug_local_phi; }));
-    h5::write_dataset(g, "rest_local_phi",
-                      per_frame(r, [](auto& x) { return x.evidence.rest_local_phi; }));
-    for (auto [name, s] : {std::pair{"fcc_fraction", Structure::kFcc},
-                           {"hcp_fraction", Structure::kHcp},
-                           {"bcc_fraction", Structure::kBcc},
-                           {"ico_fraction", Structure::kIco},
-                           {"other_fraction", Structure::kOther}}) {
-      h5::write_dataset(g, name, per_frame(r, [s = s](auto& x) {
-                          return x.metrics.structure_fractions[int(s)];
-                        }));
-    }
-    h5::write_dataset(g, "largest_cluster_fraction",
-                      per_frame(r, [](auto& x) { return x.evidence.largest_cluster_fraction; }));
-    h5::write_dataset(g, "largest_cluster_spans_x", per_frame(r, [](auto& x) {
-                        return x.evidence.largest_cluster_spans_x ? 1.0 : 0.0;
-                      }));
-    h5::write_dataset(g, "profile_max",
-                      per_frame(r, [](auto& x) { return x.evidence.profile_max; }));
-    h5::write_dataset(g, "profile_min",
-                      per_frame(r, [](auto& x) { return x.evidence.profile_min; }));
-    h5::write_dataset(g, "seconds", per_frame(r, [](auto& x) { return x.seconds; }));
+    for (const FrameMetric& m : frame_metrics()) h5::write_dataset(g, m.name, per_frame(r, m.of));
 
     const Handle h = h5::create_group(g, "histograms");
     attribute(h, "contents",
@@ -452,11 +402,8 @@ void write_analysis_h5(const std::string& path, const AnalysisReport& r) {
     std::vector<double> peaks;
     for (const Peak& p : r.q6_peaks_dense) peaks.push_back(p.position);
     h5::write_dataset(g, "q6_peaks_dense", peaks);
-    attribute(g, "fcc_fraction", r.mean.structure_fractions[int(Structure::kFcc)]);
-    attribute(g, "hcp_fraction", r.mean.structure_fractions[int(Structure::kHcp)]);
-    attribute(g, "bcc_fraction", r.mean.structure_fractions[int(Structure::kBcc)]);
-    attribute(g, "ico_fraction", r.mean.structure_fractions[int(Structure::kIco)]);
-    attribute(g, "other_fraction", r.mean.structure_fractions[int(Structure::kOther)]);
+    for (const FrameMetric& m : frame_metrics())
+      if (m.average_attribute) attribute(g, m.name, r.mean.at(m.name));
   }
   {
     const Handle g = h5::create_group(f, "nucleation");

@@ -51,7 +51,8 @@ struct AnalysisReport {
   std::vector<Peak> q6_peaks_dense, q6_peaks_all;
   std::string phase;  // the most frequent label of the averaged frames (ties: latest)
   std::map<std::string, int> phase_counts;
-  FrameMetrics mean;  // frame average of the metrics (counts rounded)
+  // The frame average of each metric that has one (frame_metrics.hpp), by its name.
+  std::map<std::string, double> mean;
   // The first analysed frame whose largest solid cluster holds >= options.nucleus_size.
   std::optional<std::size_t> nucleation_frame;
   std::optional<std::int64_t> nucleation_step;

@@ -1,5 +1,9 @@
 #include "analysis/summary.hpp"
 
+#include <cstdint>
+
+#include "analysis/frame_metrics.hpp"
+
 namespace vdwgran::analysis {
 
 using nlohmann::json;
@@ -36,45 +40,14 @@ const char* kRules =
     "solid_bond_threshold (q6m over the neighbours within solid_rc_d). The run's label is the "
     "most frequent frame label (ties: the one seen last).";
 
-json structure_json(const std::array<double, kStructureCount>& f) {
-  return json{{"fcc", f[int(Structure::kFcc)]},
-              {"hcp", f[int(Structure::kHcp)]},
-              {"bcc", f[int(Structure::kBcc)]},
-              {"ico", f[int(Structure::kIco)]},
-              {"other", f[int(Structure::kOther)]},
-              {"method",
-               "adaptive common-neighbour analysis (Stukowski 2012), share of all particles, "
-               "frame average"}};
-}
-
 }  // namespace
 
 json summary_json(const AnalysisReport& r) {
-  json frames_steps = json::array(), frames_times = json::array();
-  json ts_phase = json::array(), ts_dense = json::array(), ts_xtal = json::array(),
-       ts_xtal_dense = json::array(), ts_z = json::array(), ts_z_dense = json::array(),
-       ts_z_crystalline = json::array(),
-       ts_cluster = json::array(), ts_xtal_plug = json::array(), ts_solid_cluster = json::array(),
-       ts_solid_cluster_fraction = json::array();
-  std::array<json, kStructureCount> ts_structure;
-  for (json& a : ts_structure) a = json::array();
+  json frames_steps = json::array(), frames_times = json::array(), ts_phase = json::array();
   for (const FrameRecord& f : r.frames) {
     frames_steps.push_back(f.step);
     frames_times.push_back(f.time ? json(*f.time) : json(nullptr));
     ts_phase.push_back(f.phase.label);
-    ts_dense.push_back(f.metrics.dense_fraction);
-    ts_xtal.push_back(f.metrics.crystalline_fraction);
-    ts_xtal_dense.push_back(f.metrics.dense_crystalline_fraction);
-    ts_z.push_back(f.metrics.mean_z);
-    ts_z_dense.push_back(f.metrics.mean_z_dense);
-    ts_z_crystalline.push_back(f.metrics.mean_z_crystalline);
-    ts_cluster.push_back(f.evidence.largest_cluster_fraction);
-    ts_xtal_plug.push_back(f.metrics.plug_crystalline_fraction);
-    ts_solid_cluster.push_back(f.metrics.largest_solid_cluster);
-    ts_solid_cluster_fraction.push_back(f.metrics.largest_solid_cluster_fraction);
-    for (int k = 0; k < kStructureCount; ++k) {
-      ts_structure[k].push_back(f.metrics.structure_fractions[k]);
-    }
   }
   json peaks = json::array(), peaks_detail = json::array(), peaks_all = json::array();
   for (const Peak& p : r.q6_peaks_dense) {
@@ -103,12 +76,11 @@ json summary_json(const AnalysisReport& r) {
   j["phase_counts"] = r.phase_counts;
   j["phase_rules"] = kRules;
   j["thresholds"] = thresholds_json(r.options);
-  j["dense_fraction"] = r.mean.dense_fraction;
-  j["crystalline_fraction"] = {{"dense", r.mean.dense_crystalline_fraction},
-                               {"overall", r.mean.crystalline_fraction},
-                               {"plug", r.mean.plug_crystalline_fraction}};
-  j["largest_solid_cluster_fraction"] = r.mean.largest_solid_cluster_fraction;
-  j["structure"] = structure_json(r.mean.structure_fractions);
+  for (const FrameMetric& m : frame_metrics())
+    if (m.mean) j[json::json_pointer(m.mean)] = r.mean.at(m.name);
+  j["structure"]["method"] =
+      "adaptive common-neighbour analysis (Stukowski 2012), share of all particles, frame "
+      "average";
   j["nucleation"] = {
       {"size", r.options.nucleus_size},
       {"time", r.nucleation_time ? json(*r.nucleation_time) : json(nullptr)},
@@ -117,18 +89,11 @@ json summary_json(const AnalysisReport& r) {
       {"rule",
        "the first analysed frame whose largest solid cluster holds >= size particles; null "
        "if none does"},
-      {"growth_rate_per_s",
-       r.growth_rate_per_s ? json(*r.growth_rate_per_s) : json(nullptr)},
+      {"growth_rate_per_s", r.growth_rate_per_s ? json(*r.growth_rate_per_s) : json(nullptr)},
       {"growth_frames", r.growth_frames},
       {"growth_rule",
        "least-squares slope of the crystalline fraction of N against time over the analysed "
        "frames from the nucleation frame on; null with fewer than 3 such frames"}};
-  j["mean_Z"] = r.mean.mean_z;
-  j["mean_Z_dense"] = r.mean.mean_z_dense;
-  j["mean_Z_crystalline"] = r.mean.mean_z_crystalline;
-  j["mean_q6"] = r.mean.mean_q6;
-  j["mean_q6_dense"] = r.mean.mean_q6_dense;
-  j["mean_local_phi"] = r.mean.mean_local_phi;
   j["q6_peaks"] = peaks;
   j["q6_peaks_detail"] = peaks_detail;
   j["q6_peaks_all"] = peaks_all;
@@ -179,23 +144,19 @@ json summary_json(const AnalysisReport& r) {
        "filling fraction per x bin (full Ly x Lz cross section), "
        "frame average; phi_centred rolls each frame so its densest "
        "region is in the middle bin first"}};
-  j["time_series"] = {{"step", frames_steps},
-                      {"time", frames_times},
-                      {"phase", ts_phase},
-                      {"dense_fraction", ts_dense},
-                      {"crystalline_fraction", ts_xtal},
-                      {"dense_crystalline_fraction", ts_xtal_dense},
-                      {"mean_Z", ts_z},
-                      {"mean_Z_dense", ts_z_dense},
-                      {"mean_Z_crystalline", ts_z_crystalline},
-                      {"largest_cluster_fraction", ts_cluster},
-                      {"plug_crystalline_fraction", ts_xtal_plug},
-                      {"largest_solid_cluster", ts_solid_cluster},
-                      {"largest_solid_cluster_fraction", ts_solid_cluster_fraction},
-                      {"fcc_fraction", ts_structure[int(Structure::kFcc)]},
-                      {"hcp_fraction", ts_structure[int(Structure::kHcp)]},
-                      {"bcc_fraction", ts_structure[int(Structure::kBcc)]},
-                      {"ico_fraction", ts_structure[int(Structure::kIco)]}};
+  json& series = j["time_series"];
+  series["step"] = frames_steps;
+  series["time"] = frames_times;
+  series["phase"] = ts_phase;
+  for (const FrameMetric& m : frame_metrics()) {
+    if (!m.series) continue;
+    json values = json::array();
+    for (const FrameRecord& f : r.frames) {
+      const double v = m.of(f);
+      values.push_back(m.kind == kCount ? json(static_cast<std::int64_t>(v)) : json(v));
+    }
+    series[m.series] = values;
+  }
   return j;
 }
 

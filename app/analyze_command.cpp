@@ -34,10 +34,9 @@ void run(AnalyzeArguments& a, const CLI::App& sub) {
         "%s: %s, %zu frames (%zu..%zu; averages over %zu..%zu), N = %zu, dense %.3f, "
         "crystalline %.3f of the plug, FCC %.3f HCP %.3f, mean Z dense %.2f, %.3f s/frame\n",
         r.input_path.c_str(), r.phase.c_str(), r.frames.size(), r.first, r.last, r.average_first,
-        r.average_last, r.n_particles, r.mean.dense_fraction, r.mean.plug_crystalline_fraction,
-        r.mean.structure_fractions[int(analysis::Structure::kFcc)],
-        r.mean.structure_fractions[int(analysis::Structure::kHcp)], r.mean.mean_z_dense,
-        r.median_frame_seconds);
+        r.average_last, r.n_particles, r.mean.at("dense_fraction"),
+        r.mean.at("plug_crystalline_fraction"), r.mean.at("fcc_fraction"),
+        r.mean.at("hcp_fraction"), r.mean.at("mean_z_dense"), r.median_frame_seconds);
     std::printf("wrote %s and %s\n", result.analysis_path.c_str(), result.summary_path.c_str());
   }
 }

@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <variant>
 
 #include "h5/h5.hpp"
 #include "sim/error.hpp"
 #include "sim/files.hpp"
 #include "sim/hash.hpp"
+#include "sim/observables.hpp"
 #include "sim/provenance.hpp"
 
 namespace vdwgran {
@@ -85,27 +87,18 @@ class Series {
   long frames_ = 0;
 };
 
-struct Observable {
-  const char* name;
-  const char* unit;
-  bool integer;
-};
-// The rows of /observables, in the order of Thermo.
-const Observable kObservables[] = {
-    {"kinetic_energy", "J", false},   {"contact_energy", "J", false},    {"vdw_energy", "J", false},
-    {"gravity_energy", "J", false},   {"wall_work", "J", false},         {"dissipated_energy", "J", false},
-    {"energy_balance_residual", "J", false}, {"contacts", nullptr, true}, {"collisions", nullptr, true},
-    {"wall_collisions", nullptr, true}, {"wall_z", "m", false},          {"amplitude_d", nullptr, false},
-    {"max_overlap_d", nullptr, false},
-};
-
 // The bottom and top wall at every frame, [frames][2] (/observables/wall_z is the bottom wall at
 // the thermo rows).
 const char* const kWallPosition = "wall_position";
 
-// Counts as unsigned 64-bit integers, the rest as doubles.
+// A series' value type is that of its field of Thermo: counts as unsigned 64-bit integers,
+// the rest as doubles.
+template <class T>
+hid_t member_type(T Thermo::*) {
+  return h5::native_type<T>();
+}
 hid_t value_type(const Observable& o) {
-  return o.integer ? h5::native_type<std::uint64_t>() : h5::native_type<double>();
+  return std::visit([](auto member) { return member_type(member); }, o.field);
 }
 
 // A time-independent element: one value per particle, [N].
@@ -292,14 +285,10 @@ void TrajectoryWriter::append_frame(const State& s, double time, double wall_bot
 }
 
 void TrajectoryWriter::append_observables(const Thermo& t) {
-  const double reals[] = {t.kinetic_energy, t.contact_energy, t.vdw_energy, t.gravity_energy,
-                          t.wall_work, t.dissipated_energy, t.balance_residual};
-  const std::uint64_t counts[] = {t.contacts, t.collisions, t.wall_collisions};
-  const double tail[] = {t.wall_z, t.amplitude_d, t.max_overlap_d};
-  std::size_t k = 0;
-  for (double v : reals) impl_->observables.at(kObservables[k++].name).append(t.step, t.time, &v);
-  for (std::uint64_t v : counts) impl_->observables.at(kObservables[k++].name).append(t.step, t.time, &v);
-  for (double v : tail) impl_->observables.at(kObservables[k++].name).append(t.step, t.time, &v);
+  for (const Observable& o : kObservables) {
+    Series& series = impl_->observables.at(o.name);
+    visit_value(o, t, [&](const auto& value) { series.append(t.step, t.time, &value); });
+  }
 }
 
 // Closing the file is the only way to be sure every byte HDF5 holds is in it; the copy is

@@ -18,6 +18,7 @@
 #include "sim/error.hpp"
 #include "sim/guards.hpp"
 #include "sim/hdf5_io.hpp"
+#include "sim/observables.hpp"
 #include "sim/params.hpp"
 #include "sim/provenance.hpp"
 #include "sim/simulation.hpp"
@@ -70,15 +71,12 @@ class Progress {
   Clock::time_point start_, last_;
 };
 
+// The "final" totals of the end event: the step and the observables marked in_final.
 nlohmann::json thermo_json(const Thermo& t) {
-  return {{"step", t.step},
-          {"kinetic_energy", t.kinetic_energy},
-          {"contact_energy", t.contact_energy},
-          {"vdw_energy", t.vdw_energy},
-          {"wall_work", t.wall_work},
-          {"dissipated_energy", t.dissipated_energy},
-          {"energy_balance_residual", t.balance_residual},
-          {"collisions", t.collisions}};
+  nlohmann::json j = {{"step", t.step}};
+  for (const Observable& o : kObservables)
+    if (o.in_final) visit_value(o, t, [&](const auto& value) { j[o.name] = value; });
+  return j;
 }
 
 // H5MD's author: who ran the program (VDWGRAN_AUTHOR, else the login name).

@@ -6,26 +6,12 @@
 
 #include "sim/drive.hpp"
 #include "sim/neighbour.hpp"
+#include "sim/observables.hpp"
 #include "sim/params.hpp"
 #include "sim/scene.hpp"
 #include "sim/state.hpp"
 
 namespace vdwgran {
-
-// Totals at one step (the rows of /observables). Energies in J.
-struct Thermo {
-  long step;
-  double time;
-  double kinetic_energy, contact_energy, vdw_energy, gravity_energy;
-  double wall_work, dissipated_energy;
-  double balance_residual;  // E(t) - E(0) - (W - D): zero up to integration error
-  // Pairs touching (h < 0) now; new pair and new wall contacts since step 0, each counted when
-  // it begins from separated, past a gap of kSeparationGap_d since the last contact (state.hpp
-  // ContactState: a resting bound pair chatters in and out of contact, and counts once).
-  std::uint64_t contacts, collisions, wall_collisions;
-  double wall_z, amplitude_d;
-  double max_overlap_d;  // largest pair overlap / d
-};
 
 // Wall seconds spent in each phase of the step since construction (for `make bench`).
 struct StepTimers {

@@ -71,3 +71,5 @@ if(TARGET vdwgran AND EXISTS ${CMAKE_SOURCE_DIR}/sim/scenes/demo.toml)
   set_tests_properties(analysis_cli_sim_output PROPERTIES LABELS unit
                        FIXTURES_REQUIRED analysis_sim_run)
 endif()
+# Reads analysis.h5 back to check each frame metric's dataset.
+target_link_libraries(test_analysis_h5md_io PRIVATE vdwgran_h5)

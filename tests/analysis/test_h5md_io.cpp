@@ -10,10 +10,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "analysis/analyze.hpp"
 #include "analysis/fit.hpp"
+#include "analysis/frame_metrics.hpp"
 #include "analysis/h5md_io.hpp"
+#include "h5/h5.hpp"
 #include "sim/error.hpp"
 #include "support.hpp"
 
@@ -181,8 +184,8 @@ TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
   std::mt19937_64 rng(4);
   const std::size_t n = f.frames[0].size();
   for (int t = 0; t < 4; ++t) {
-    f.frames.insert(f.frames.begin(), test::uniform_points(rng, n, 0.0, f.box.length[0],
-                                                           f.box.length[1], 0.5, 9.5));
+    f.frames.insert(f.frames.begin(),
+                    test::uniform_points(rng, n, 0.0, f.box.length[0], f.box.length[1], 0.5, 9.5));
   }
   test::write_h5md(f);
   AnalyzeRequest q;
@@ -210,7 +213,7 @@ TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
   EXPECT_EQ(late.z, window.z);
   EXPECT_EQ(late.rdf.g, window.rdf.g);
   EXPECT_EQ(late.x_profile, window.x_profile);
-  EXPECT_EQ(late.mean.plug_crystalline_fraction, window.mean.plug_crystalline_fraction);
+  EXPECT_EQ(late.mean, window.mean);
   EXPECT_NE(late.q6_dense, all.q6_dense);
   std::ifstream in(dir / "late.json");
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -237,6 +240,53 @@ TEST(RunAnalyze, AveragesTakeTheWindowTheSeriesTakeEveryFrame) {
 // A crystal that grows: of the 1344 FCC sites, 336, 672, 1008 and all 1344 hold their particle
 // in frames 0-3 (1 ms apart), the others are scattered as a random gas. The growth rate is the
 // least-squares slope of the crystalline fraction from the nucleus on, positive here.
+// Each row of frame_metrics() drives its outputs: /frames/NAME of analysis.h5 holds its value
+// on every analysed frame, summary.json its time series (when it has one) and its frame
+// average (when it has one) at its JSON pointer, and the rows are all the time series there is.
+TEST(RunAnalyze, EachFrameMetricIsWrittenWhereItsRowSays) {
+  const fs::path dir = scratch("metrics");
+  test::H5mdFile f = two_phase_file(dir / "traj.h5", 2);
+  std::mt19937_64 rng(5);
+  f.frames.insert(f.frames.begin(),
+                  test::uniform_points(rng, f.frames[0].size(), 0.0, f.box.length[0],
+                                       f.box.length[1], 0.5, 9.5));
+  test::write_h5md(f);
+  AnalyzeRequest q;
+  q.input = dir.string();
+  q.frames = "0:";
+  q.average = "1:";  // the crystal's two frames, not the gas before them
+  const AnalysisReport r = run_analyze(q).report;
+  ASSERT_EQ(r.frames.size(), 3u);
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const h5::Handle file = h5::open_file((dir / "analysis.h5").string(), h5::Mode::read);
+  std::set<std::string> names, series = {"step", "time", "phase"};
+  for (const FrameMetric& m : frame_metrics()) {
+    EXPECT_TRUE(names.insert(m.name).second) << m.name << " twice";
+    std::vector<double> values;
+    for (const FrameRecord& fr : r.frames) values.push_back(m.of(fr));
+    EXPECT_EQ(h5::read_dataset<double>(file, std::string("frames/") + m.name), values) << m.name;
+    if (m.series) {
+      EXPECT_TRUE(series.insert(m.series).second) << m.series << " twice";
+      EXPECT_EQ(j["time_series"][m.series].get<std::vector<double>>(), values) << m.name;
+      if (m.kind == kCount) EXPECT_TRUE(j["time_series"][m.series][0].is_number_integer());
+    }
+    if (m.mean) {
+      const double mean = 0.0 + values[1] / 2 + values[2] / 2;  // in frame order
+      EXPECT_EQ(r.mean.at(m.name), mean) << m.name;
+      EXPECT_EQ(j.at(nlohmann::json::json_pointer(m.mean)).get<double>(), mean) << m.name;
+      if (m.average_attribute)
+        EXPECT_EQ(h5::read_attribute<double>(h5::open_group(file, "average"), m.name).value_or(-1),
+                  mean);
+    } else {
+      EXPECT_EQ(r.mean.count(m.name), 0u) << m.name;
+    }
+  }
+  std::set<std::string> keys;
+  for (const auto& [key, value] : j["time_series"].items()) keys.insert(key);
+  EXPECT_EQ(keys, series);
+}
+
 TEST(RunAnalyze, GrowthRateIsTheSlopeOfTheCrystallineFraction) {
   const fs::path dir = scratch("growth");
   test::H5mdFile f = two_phase_file(dir / "traj.h5", 1);
@@ -246,8 +296,8 @@ TEST(RunAnalyze, GrowthRateIsTheSlopeOfTheCrystallineFraction) {
   for (int quarter = 1; quarter <= 4; ++quarter) {
     const std::size_t kept = 336 * quarter;
     Positions p(full.begin(), full.begin() + kept);
-    const Positions gas = test::uniform_points(rng, full.size() - kept, 15.0, 37.0,
-                                               f.box.length[1], 0.5, 9.5);
+    const Positions gas =
+        test::uniform_points(rng, full.size() - kept, 15.0, 37.0, f.box.length[1], 0.5, 9.5);
     p.insert(p.end(), gas.begin(), gas.end());
     f.frames.push_back(p);
   }
