@@ -57,7 +57,7 @@ std::string checkpoint_content_hash(const Checkpoint& c) {
   const State& s = c.state;
   h.add_value(std::int64_t(s.step));
   add_array(h, s.id);
-  for (const auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz}) add_array(h, *v);
+  for (const ParticleField& p : kParticleFields) add_array(h, s.*p.array);
   add_array(h, s.wall_touching);
   const Books& b = s.books;
   for (double v : {b.wall_work, b.dissipated, b.wall_power_prev, b.dissipation_prev}) h.add_value(v);
@@ -78,8 +78,9 @@ void validate_checkpoint(const Checkpoint& c, const std::string& file) {
     fail("format " + std::to_string(c.format) + ", this vdwgran reads format " + std::to_string(kCheckpointFormat));
   const State& s = c.state;
   const std::size_t n = s.x.size();
-  for (const auto* v : {&s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz, &c.reference_x, &c.reference_y,
-                        &c.reference_z})
+  for (const ParticleField& p : kParticleFields)
+    if ((s.*p.array).size() != n) fail("per-particle arrays of different lengths");
+  for (const auto* v : {&c.reference_x, &c.reference_y, &c.reference_z})
     if (v->size() != n) fail("per-particle arrays of different lengths");
   if (s.id.size() != n || s.wall_touching.size() != n) fail("per-particle arrays of different lengths");
   std::vector<std::uint8_t> seen(n, 0);

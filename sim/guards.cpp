@@ -39,15 +39,13 @@ void check_physical_state(const Simulation& sim, const GuardLimits& limits) {
     throw SimulationError("step " + std::to_string(s.step) + " (t = " + g(sim.time()) + " s): " + what);
   };
 
-  const char* names[9] = {"x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"};
-  const char* units[9] = {"m", "m", "m", "m/s", "m/s", "m/s", "N", "N", "N"};
-  const std::vector<double>* arrays[9] = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz};
   for (std::uint32_t id = 0; id < slot.size(); ++id) {
     const std::size_t i = slot[id];
-    for (int k = 0; k < 9; ++k)
-      if (!std::isfinite((*arrays[k])[i]))
-        fail("particle " + std::to_string(id) + " has " + names[k] + " = " + g((*arrays[k])[i]) + " " + units[k] +
-             " (not finite); the time step run.dt = " + g(sim.scene().dt) + " s may be too large for the forces");
+    for (const ParticleField& p : kParticleFields)
+      if (const double v = (s.*p.array)[i]; !std::isfinite(v))
+        fail("particle " + std::to_string(id) + " has " + p.name + " = " + g(v) + " " + p.unit +
+             " (not finite); the time step run.dt = " + g(sim.scene().dt) +
+             " s may be too large for the forces");
   }
   // Positions are wrapped at neighbour rebuilds only, and a rebuild follows any move of more
   // than half the skin: a particle further out than that has crossed a box length in a step.

@@ -352,9 +352,9 @@ std::map<std::string, SeriesFingerprint> trajectory_fingerprint(const std::strin
 
 // ---- checkpoint.h5 ----------------------------------------------------------------------
 // Attributes of the root: format, step, list_builds, initial_energy, the books, scene_hash,
-// content_hash, writer, rng; datasets: scene (resolved TOML), scene_canonical, state/{id, x,
-// y, z, vx, vy, vz, fx, fy, fz, wall_touching} in storage order, neighbours/{reference_x,
-// reference_y, reference_z, touching}.
+// content_hash, writer, rng; datasets: scene (resolved TOML), scene_canonical, state/{id, one
+// per entry of kParticleFields (state.hpp), wall_touching} in storage order,
+// neighbours/{reference_x, reference_y, reference_z, touching}.
 namespace {
 
 // A 1-D dataset of the checkpoint; false when it is missing, not 1-D or unreadable.
@@ -408,9 +408,7 @@ void write_checkpoint(const Handle& f, const Checkpoint& c) {
   {
     const Handle st = h5::create_group(f, "state");
     h5::write_dataset(st, "id", s.id);
-    const char* names[] = {"x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"};
-    const std::vector<double>* arrays[] = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz};
-    for (int k = 0; k < 9; ++k) h5::write_dataset(st, names[k], *arrays[k]);
+    for (const ParticleField& p : kParticleFields) h5::write_dataset(st, p.name, s.*p.array);
     h5::write_dataset(st, "wall_touching", s.wall_touching);
   }
   const Handle nb = h5::create_group(f, "neighbours");
@@ -475,9 +473,10 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   need(read_string(f, "scene_canonical", c.scene_canonical), "scene_canonical");
   State& s = c.state;
   need(read_array(f, "state/id", s.id), "state/id");
-  const char* names[] = {"state/x", "state/y", "state/z", "state/vx", "state/vy", "state/vz", "state/fx", "state/fy", "state/fz"};
-  std::vector<double>* arrays[] = {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.fx, &s.fy, &s.fz};
-  for (int k = 0; k < 9; ++k) need(read_array(f, names[k], *arrays[k]), names[k]);
+  for (const ParticleField& p : kParticleFields) {
+    const std::string name = std::string("state/") + p.name;
+    need(read_array(f, name.c_str(), s.*p.array), name.c_str());
+  }
   need(read_array(f, "state/wall_touching", s.wall_touching), "state/wall_touching");
   need(read_array(f, "neighbours/reference_x", c.reference_x), "neighbours/reference_x");
   need(read_array(f, "neighbours/reference_y", c.reference_y), "neighbours/reference_y");

@@ -807,8 +807,9 @@ std::string Simulation::state_hash() const {
   Fnv1a h;
   h.add_value(state_.step);
   const std::vector<std::uint32_t> slot = state_.slots();
-  for (const auto* v : {&state_.x, &state_.y, &state_.z, &state_.vx, &state_.vy, &state_.vz})
-    for (std::uint32_t k : slot) h.add_value((*v)[k]);  // in particle-id order
+  for (const ParticleField& p : kParticleFields)
+    if (p.in_state_hash)
+      for (std::uint32_t k : slot) h.add_value((state_.*p.array)[k]);  // in particle-id order
   return h.hex();
 }
 

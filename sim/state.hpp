@@ -85,26 +85,55 @@ struct State {
   }
   // Re-orders every per-particle array: new slot i takes old slot order[i].
   // `also`: more per-slot arrays to re-order with them. One array per task on the threads.
-  void permute(const std::vector<std::uint32_t>& order, std::vector<std::vector<double>*> also = {}) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) also.push_back(v);
-    parallel_for(also.size() + 2, order.size() >= kParallelMin, [&](std::size_t k) {
-      if (k < also.size()) permute_array(*also[k], order);
-      else if (k == also.size()) permute_array(id, order);
-      else permute_array(wall_touching, order);
-    });
-  }
+  void permute(const std::vector<std::uint32_t>& order,
+               std::vector<std::vector<double>*> also = {});
   template <class T>
   static void permute_array(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
     std::vector<T> out(v.size());
     for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
     v.swap(out);
   }
-  void resize(std::size_t n) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) v->assign(n, 0.0);
-    id.resize(n);
-    for (std::size_t i = 0; i < n; ++i) id[i] = std::uint32_t(i);
-    wall_touching.assign(n, 0);
-  }
+  void resize(std::size_t n);
 };
+
+// The per-particle arrays of doubles of State, each listed once. The list drives what is done
+// to every one of them: re-ordering and sizing (State), the checkpoint's state/NAME datasets,
+// its content hash and its length checks (hdf5_io.cpp, checkpoint.cpp), the guards' check for
+// non-finite values (guards.cpp) and, for those marked, the state hash. One entry per stored
+// component, as the checkpoint names them. (id and wall_touching, of other types, are
+// handled by name.)
+struct ParticleField {
+  const char* name;  // state/NAME in checkpoint.h5, and in the guards' messages
+  std::vector<double> State::*array;
+  const char* unit;    // as the guards' messages write it
+  bool in_state_hash;  // part of Simulation::state_hash: the positions and velocities
+};
+inline const ParticleField kParticleFields[] = {
+    {"x", &State::x, "m", true},     {"y", &State::y, "m", true},
+    {"z", &State::z, "m", true},     {"vx", &State::vx, "m/s", true},
+    {"vy", &State::vy, "m/s", true}, {"vz", &State::vz, "m/s", true},
+    {"fx", &State::fx, "N", false},  {"fy", &State::fy, "N", false},
+    {"fz", &State::fz, "N", false},
+};
+
+inline void State::permute(const std::vector<std::uint32_t>& order,
+                           std::vector<std::vector<double>*> also) {
+  for (const ParticleField& f : kParticleFields) also.push_back(&(this->*f.array));
+  parallel_for(also.size() + 2, order.size() >= kParallelMin, [&](std::size_t k) {
+    if (k < also.size())
+      permute_array(*also[k], order);
+    else if (k == also.size())
+      permute_array(id, order);
+    else
+      permute_array(wall_touching, order);
+  });
+}
+
+inline void State::resize(std::size_t n) {
+  for (const ParticleField& f : kParticleFields) (this->*f.array).assign(n, 0.0);
+  id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) id[i] = std::uint32_t(i);
+  wall_touching.assign(n, 0);
+}
 
 }  // namespace vdwgran

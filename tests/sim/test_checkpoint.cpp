@@ -6,6 +6,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -93,6 +94,26 @@ TEST(Checkpoint, FileRoundTripsBitForBit) {
   EXPECT_EQ(back.scene_canonical, scene.canonical_json());
   Simulation resumed = restore(back, scene, file.string());
   expect_same_state(sim, resumed);
+}
+
+// Every per-particle field of the state (kParticleFields) is in the file, read back bit for
+// bit, and in the content hash.
+TEST(Checkpoint, EveryParticleFieldIsStoredAndHashed) {
+  const Scene scene = test::scene(kGas);
+  Simulation sim(scene);
+  advance(sim, 120);
+  const fs::path file = scratch("fields") / "checkpoint.h5";
+  fs::create_directories(file.parent_path());
+  const Checkpoint c = capture(sim, scene);
+  write_checkpoint_file(file.string(), c);
+  const Checkpoint back = read_checkpoint_file(file.string());
+  for (const ParticleField& p : kParticleFields) {
+    EXPECT_EQ(back.state.*p.array, c.state.*p.array) << p.name;
+    Checkpoint changed = c;
+    double& v = (changed.state.*p.array)[1];
+    v = std::nextafter(v, 1.0);
+    EXPECT_NE(checkpoint_content_hash(changed), c.content_hash) << p.name;
+  }
 }
 
 std::string expect_input_error(const std::function<void()>& f) {
