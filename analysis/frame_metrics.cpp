@@ -12,7 +12,9 @@ double structure_fraction(const FrameRecord& f, Structure s) {
 
 const std::vector<FrameMetric>& frame_metrics() {
   using F = const FrameRecord&;
-  // name, description, value, kind, time_series key, summary.json mean, /average attribute
+  // name, description, value, kind, time_series key, summary.json mean, /average attribute.
+  // Where a dataset and its keys in summary.json are spelled differently (mean_z, mean_Z), both
+  // spellings are kept: each is part of its file's layout (analysis/README.md).
   static const std::vector<FrameMetric> table = {
       {"dense_fraction", "dense particles / N", [](F f) { return f.metrics.dense_fraction; }, kReal,
        "dense_fraction", "/dense_fraction", false},
