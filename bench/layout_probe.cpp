@@ -168,8 +168,8 @@ Frozen freeze(const Simulation& sim, bool predictor_is_velocity, double t) {
     const bool beyond_bottom = zi > a.w.z_bottom + a.wall.radius + a.gap;
     const bool beyond_top = zi < a.w.z_top - a.wall.radius - a.gap;
     a.wall_touching[i] =
-        std::uint8_t(next_contact_state(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
-                     next_contact_state(was_top, contact_now(touch_top, beyond_top)) << 2);
+        std::uint8_t(next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
+                     next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
   }
   fz += f_wall - a.weight;
   a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
@@ -214,16 +214,34 @@ struct HalfList {
   std::size_t group = 4;
 };
 
+// The incidences of the rows (the layout NeighbourList kept before the transposed copy):
+// each particle's own entries, then those naming it (kReverse set) in increasing order,
+// padded with the extra entry to a multiple of the group (1, 2 or 4 by the mean number of
+// incidences per particle, m = 2 entries / n: 1 for m < 2, 2 for m < 6, else 4).
+constexpr std::uint32_t kReverse = 0x80000000u;
+
 HalfList copy_half(const NeighbourList& nl, std::size_t n) {
   HalfList h;
   h.first.assign(nl.offsets(), nl.offsets() + n + 1);
   h.partner.assign(nl.partners(), nl.partners() + nl.entries());
-  h.owner.assign(nl.owners(), nl.owners() + nl.entries());
-  h.inc_first.assign(nl.incidence_offsets(), nl.incidence_offsets() + n + 1);
-  h.inc.assign(nl.incidences(), nl.incidences() + h.inc_first[n]);
+  const std::size_t entries = nl.entries();
+  h.owner.resize(entries);
+  std::vector<std::vector<std::uint32_t>> naming(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = h.first[i]; e < h.first[i + 1]; ++e) {
+      h.owner[e] = std::uint32_t(i);
+      naming[h.partner[e]].push_back(std::uint32_t(e));
+    }
+  h.group = entries < n ? 1 : entries < 3 * n ? 2 : 4;
+  h.inc_first.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t e = h.first[i]; e < h.first[i + 1]; ++e) h.inc.push_back(std::uint32_t(e));
+    for (const std::uint32_t e : naming[i]) h.inc.push_back(e | kReverse);
+    while ((h.inc.size() - h.inc_first[i]) % h.group) h.inc.push_back(std::uint32_t(entries));
+    h.inc_first[i + 1] = std::uint32_t(h.inc.size());
+  }
   h.was = nl.contact_states();
-  h.group = nl.incidence_group();
-  h.pf.assign(3 * nl.entries() + 3, 0.0);
+  h.pf.assign(3 * entries + 3, 0.0);
   std::fill_n(h.pf.end() - 3, 3, -0.0);
   return h;
 }
@@ -274,7 +292,7 @@ AVX512 void half_pair_chunk(Frozen& f, HalfList& hl, std::size_t k0, std::size_t
   for (std::size_t k = k0; k < k1; ++k) {
     const unsigned now = unsigned(touching[k - k0]);
     new_contacts += std::uint64_t(now & (was[k] == kSeparated));
-    was[k] = next_contact_state(was[k], now);
+    was[k] = std::uint8_t(next_contact_state<unsigned>(was[k], now));
   }
   sums.new_contacts += new_contacts;
 }
@@ -306,7 +324,7 @@ void half_block(Frozen& f, HalfList& hl, std::size_t b, double& pair_s, double& 
     for (std::size_t r0 = inc_first[i]; r0 < inc_first[i + 1] && (kPasses & 2); r0 += kGroup)
       for (std::size_t r = r0; r < r0 + kGroup; ++r) {
         const std::uint32_t e = inc[r];
-        const std::size_t k = e & ~NeighbourList::kReverse;
+        const std::size_t k = e & ~kReverse;
         const double sign = kSign[e >> 31];
         fx += sign * pf[3 * k], fy += sign * pf[3 * k + 1], fz += sign * pf[3 * k + 2];
       }
@@ -570,7 +588,7 @@ AVX512 void full_particles_auto(Frozen& f, FullList& fl, std::size_t begin, std:
         const unsigned st = unsigned(now[l]);
         sums.new_contacts +=
             std::uint64_t(st & (was[k0 + l] == kSeparated) & (partner[k0 + l] > i));
-        was[k0 + l] = next_contact_state(was[k0 + l], st);
+        was[k0 + l] = std::uint8_t(next_contact_state<unsigned>(was[k0 + l], st));
       }
     }
     sums.pair_loss += lane_tree(al);
@@ -981,7 +999,7 @@ void flat_evaluate(Frozen& f, FullList& fl) {
         const unsigned st = unsigned(terms.touch[k - k0]);
         sums.new_contacts +=
             std::uint64_t(st & (fl.was[k] == kSeparated) & (fl.partner[k] > fl.owner[k]));
-        fl.was[k] = next_contact_state(fl.was[k], st);
+        fl.was[k] = std::uint8_t(next_contact_state<unsigned>(fl.was[k], st));
       }
     }
     for (std::size_t i = begin; i < end; ++i) {

@@ -77,9 +77,9 @@ std::size_t& forced_group() {
 
 }  // namespace
 
-void NeighbourList::force_incidence_group(std::size_t group) {
+void NeighbourList::force_named_group(std::size_t group) {
   if (group != 0 && group != 1 && group != 2 && group != 4)
-    throw std::invalid_argument("NeighbourList::force_incidence_group: " + std::to_string(group) +
+    throw std::invalid_argument("NeighbourList::force_named_group: " + std::to_string(group) +
                                 " is not 0, 1, 2 or 4");
   forced_group() = group;
 }
@@ -219,15 +219,18 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
 
 void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* order) {
   const std::size_t n = s.size();
-  std::vector<std::uint32_t> old_offset, old_list;
+  std::vector<std::uint32_t> old_offset, old_list, old_entry_slot;
+  std::vector<std::uint64_t> old_state;
   old_offset.swap(offset_);
   old_list.swap(list_);
+  old_entry_slot.swap(entry_slot_);
+  old_state.swap(slot_state_);
   build_rows(s, order != nullptr && sorted_);
   sorted_ = false;
+  build_transposed();
 
   // Carry the contact state of every pair that was already listed.
-  std::vector<std::uint8_t> touching(list_.size(), 0);
-  if (!touching_.empty()) {
+  if (!old_state.empty()) {
     parallel_for(n, n >= kParallelMin, [&](std::size_t i) {
       const std::uint32_t oi = order ? (*order)[i] : std::uint32_t(i);  // slots at the last build
       for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
@@ -235,78 +238,105 @@ void NeighbourList::build(const State& s, const std::vector<std::uint32_t>* orde
         const std::uint32_t lo = std::min(oi, oj), hi = std::max(oi, oj);  // where it was listed
         for (std::size_t m = old_offset[lo]; m < old_offset[lo + 1]; ++m)
           if (old_list[m] == hi) {
-            touching[e] = touching_[m];
+            slot_state_[entry_slot_[e]] = old_state[old_entry_slot[m]];
             break;
           }
       }
     });
   }
-  touching_.swap(touching);
-  build_reverse();
   ref_x_ = s.x, ref_y_ = s.y, ref_z_ = s.z;
   ++builds_;
 }
 
-void NeighbourList::build_reverse() {
-  const std::size_t n = offset_.empty() ? 0 : offset_.size() - 1;
-  reverse_offset_.assign(n + 1, 0);
-  for (std::uint32_t j : list_) ++reverse_offset_[j + 1];
-  for (std::size_t j = 0; j < n; ++j) reverse_offset_[j + 1] += reverse_offset_[j];
-  reverse_.resize(list_.size());
-  std::vector<std::uint32_t> fill(reverse_offset_.begin(), reverse_offset_.end() - 1);
-  for (std::size_t e = 0; e < list_.size(); ++e)
-    reverse_[fill[list_[e]]++] = std::uint32_t(e);  // increasing e
-  owner_.resize(list_.size());
-  incidence_offset_.assign(n + 1, 0);
-  // Two incidences per entry: m = 2 entries / n.
-  const std::size_t forced = forced_group();
-  const std::size_t group = incidence_group_ = forced ? forced : list_.size() < n ? 1 : list_.size() < 3 * n ? 2 : 4;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t count = (offset_[i + 1] - offset_[i]) + (reverse_offset_[i + 1] - reverse_offset_[i]);
-    incidence_offset_[i + 1] = std::uint32_t(incidence_offset_[i] + (count + group - 1) / group * group);
-  }
-  incidence_.resize(incidence_offset_[n]);
-  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
+void NeighbourList::build_transposed() {
+  const std::size_t n = particles_ = offset_.empty() ? 0 : offset_.size() - 1;
+  const std::size_t groups = (n + kLanes - 1) / kLanes, nblocks = (n + kSumBlock - 1) / kSumBlock;
   const bool parallel = n >= kParallelMin;
-  parallel_for(nblocks, parallel, [&](std::size_t b) {  // each particle writes its own slots
-    for (std::size_t i = b * kSumBlock; i < std::min(n, (b + 1) * kSumBlock); ++i) {
-      std::uint32_t* out = incidence_.data() + incidence_offset_[i];
-      for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
-        owner_[e] = std::uint32_t(i);
-        *out++ = std::uint32_t(e);
-      }
-      for (std::size_t r = reverse_offset_[i]; r < reverse_offset_[i + 1]; ++r)
-        *out++ = reverse_[r] | kReverse;
-      std::fill(out, incidence_.data() + incidence_offset_[i + 1], padding_entry());
+  // Per block, its particles by decreasing row length, ties by slot (a counting sort), and the
+  // columns of each group: the length of its first, longest, row.
+  member_.resize(kLanes * groups);
+  column_first_.assign(groups + 1, 0);
+  parallel_for(nblocks, parallel, [&](std::size_t b) {
+    const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
+    std::uint32_t longest = 0;
+    for (std::size_t i = begin; i < end; ++i) longest = std::max(longest, count(i));
+    std::vector<std::uint32_t> at(longest + 2, 0);  // by longest - length: decreasing length
+    for (std::size_t i = begin; i < end; ++i) ++at[longest - count(i) + 1];
+    for (std::uint32_t k = 0; k <= longest; ++k) at[k + 1] += at[k];
+    for (std::size_t i = begin; i < end; ++i) member_[begin + at[longest - count(i)]++] = i;
+    for (std::size_t g = begin / kLanes; g < (end + kLanes - 1) / kLanes; ++g) {
+      for (std::size_t l = live_lanes(g); l < kLanes; ++l) member_[kLanes * g + l] = member_[kLanes * g];
+      column_first_[g + 1] = count(member_[kLanes * g]);
     }
   });
-  // Per block, the blocks whose pairs its forces need: itself, and the owners of the entries
-  // naming its particles (the blocks just before it, and for the last blocks, across the
-  // periodic ends of x, the first ones).
-  std::vector<std::vector<std::uint32_t>> needs(nblocks);
+  for (std::size_t g = 0; g < groups; ++g) column_first_[g + 1] += column_first_[g];
+  // The columns, and the first slot of each row.
+  slot_partner_.resize(kLanes * std::size_t(column_first_[groups]));
+  first_slot_.resize(n);
+  entry_slot_.resize(list_.size());
   parallel_for(nblocks, parallel, [&](std::size_t b) {
-    std::vector<std::uint32_t>& blocks = needs[b];
-    blocks.push_back(std::uint32_t(b));
-    for (std::size_t j = b * kSumBlock; j < std::min(n, (b + 1) * kSumBlock); ++j)
-      for (std::size_t r = reverse_offset_[j]; r < reverse_offset_[j + 1]; ++r) {
-        const std::uint32_t owner_block = std::uint32_t(owner_[reverse_[r]] / kSumBlock);
-        if (owner_block != blocks.back()) blocks.push_back(owner_block);
+    const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
+    for (std::size_t g = begin / kLanes; g < (end + kLanes - 1) / kLanes; ++g) {
+      const std::size_t live = live_lanes(g);
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t i = member_[kLanes * g + l];
+        const std::uint32_t length = l < live ? count(i) : 0;
+        if (l < live) first_slot_[i] = std::uint32_t(kLanes * column_first_[g] + l);
+        for (std::uint32_t c = 0; c < column_first_[g + 1] - column_first_[g]; ++c) {
+          const std::size_t k = kLanes * (column_first_[g] + c) + l;
+          slot_partner_[k] = c < length ? list_[offset_[i] + c] : i;
+          if (c < length) entry_slot_[offset_[i] + c] = std::uint32_t(k);
+        }
       }
+    }
+  });
+  slot_state_.assign(slot_partner_.size(), kSeparated);
+  // The slots naming each particle, in increasing entry order, in groups padded with the
+  // padding slot; the blocks each block's forces need, from the owners of those entries (the
+  // rows in increasing order: each block's list comes out sorted).
+  const std::size_t forced = forced_group();
+  const std::size_t group = named_group_ = forced ? forced : list_.size() >= n && list_.size() < 3 * n ? 4 : 2;
+  std::vector<std::uint32_t> named_count(n, 0);
+  for (std::uint32_t j : list_) ++named_count[j];
+  named_offset_.assign(n + 1, 0);
+  for (std::size_t j = 0; j < n; ++j)
+    named_offset_[j + 1] = std::uint32_t(named_offset_[j] + (named_count[j] + group - 1) / group * group);
+  named_.assign(named_offset_[n], padding_slot());
+  std::vector<std::uint32_t> fill(named_offset_.begin(), named_offset_.end() - 1);
+  std::vector<std::vector<std::uint32_t>> needs(nblocks);
+  for (std::size_t b = 0; b < nblocks; ++b) needs[b].push_back(std::uint32_t(b));
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t owner_block = std::uint32_t(i / kSumBlock);
+    for (std::size_t e = offset_[i]; e < offset_[i + 1]; ++e) {
+      const std::uint32_t j = list_[e];
+      named_[fill[j]++] = entry_slot_[e];  // increasing e
+      std::vector<std::uint32_t>& blocks = needs[j / kSumBlock];
+      if (blocks.back() != owner_block) blocks.push_back(owner_block);
+    }
+  }
+  needed_offset_.assign(nblocks + 1, 0);
+  needed_.clear();
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    std::vector<std::uint32_t>& blocks = needs[b];
     std::sort(blocks.begin(), blocks.end());
     blocks.erase(std::unique(blocks.begin(), blocks.end()), blocks.end());
-  });
-  needed_offset_.assign(nblocks + 1, 0);
-  for (std::size_t b = 0; b < nblocks; ++b) needed_offset_[b + 1] = needed_offset_[b] + std::uint32_t(needs[b].size());
-  needed_.resize(needed_offset_[nblocks]);
-  for (std::size_t b = 0; b < nblocks; ++b) std::copy(needs[b].begin(), needs[b].end(), needed_.begin() + needed_offset_[b]);
+    needed_.insert(needed_.end(), blocks.begin(), blocks.end());
+    needed_offset_[b + 1] = std::uint32_t(needed_.size());
+  }
+}
+
+std::vector<std::uint8_t> NeighbourList::contact_states() const {
+  std::vector<std::uint8_t> states(list_.size());
+  for (std::size_t e = 0; e < list_.size(); ++e) states[e] = std::uint8_t(slot_state_[entry_slot_[e]]);
+  return states;
 }
 
 void NeighbourList::restore(const State& reference, const std::vector<std::uint8_t>& contact_states,
                             long builds) {
   build_rows(reference, false);
-  touching_ = contact_states;
-  touching_.resize(list_.size(), 0);
-  build_reverse();
+  build_transposed();
+  for (std::size_t e = 0; e < std::min(list_.size(), contact_states.size()); ++e)
+    slot_state_[entry_slot_[e]] = contact_states[e];
   ref_x_ = reference.x, ref_y_ = reference.y, ref_z_ = reference.z;
   builds_ = builds;
 }

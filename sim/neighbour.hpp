@@ -1,14 +1,16 @@
 // Cell list plus Verlet list with a skin (O(N)), periodic in x and y, open in z.
 // Half list in compressed rows: pair (i, j) is listed once, under i < j, in a fixed order
 // (cells visited in a fixed order, particles by slot); entry e in [first(i), first(i+1))
-// names a partner of i. The reverse index lists, for each j, the entries that name it, in
-// increasing order. A force summed over "own entries, then reverse entries" is thus summed
-// in the same order whatever the thread count.
+// names a partner of i. The rows are the canonical list (its contact states are kept per row
+// entry by checkpoints); the force loop runs on a transposed copy of them (below), with, for
+// each j, the slots that name it in increasing entry order. A force summed over "own entries,
+// then the entries naming it" is thus summed in the same order whatever the thread count.
 #pragma once
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
+#include "sim/lanes.hpp"
 #include "sim/state.hpp"
 
 namespace vdwgran {
@@ -22,8 +24,11 @@ struct PeriodicBox {
     return d;
   }
   // The same bits without a branch, for vectorised loops: d - (+0.0) and x + (-0.0) are x.
-  static double wrap_delta_select(double d, double l) {
-    return (d - (d > 0.5 * l ? l : 0.0)) + (d < -0.5 * l ? l : -0.0);
+  // R: double, or the lanes of a vector (lanes.hpp).
+  template <class R>
+  static R wrap_delta_select(R d, double l) {
+    const R side = splat<R>(l);
+    return (d - (d > splat<R>(0.5 * l) ? side : splat<R>(0.0))) + (d < splat<R>(-0.5 * l) ? side : splat<R>(-0.0));
   }
 };
 
@@ -54,28 +59,57 @@ class NeighbourList {
   // The raw rows, for the hot loops (pointers held in locals cannot be aliased by stores).
   const std::uint32_t* offsets() const { return offset_.data(); }
   const std::uint32_t* partners() const { return list_.data(); }
-  // Every entry that concerns i, in force-summation order: its own entries (i is the lower
-  // slot), then the reverse ones (i is the partner) with kReverse set, then copies of
-  // padding_entry() up to a multiple of incidence_group(): [incidence_offsets()[i],
-  // incidence_offsets()[i + 1]) in incidences(). One loop per particle instead of two, in
-  // groups of fixed length (a gas particle has 0 to 7 at random, and a loop that ends at a
-  // random count mispredicts its exit every time), chosen by the mean number m of incidences
-  // per particle: 1 for m < 2 (a dilute gas, where a group would be mostly padding), 2 for
-  // m < 6, else 4 (measured on the bench scenes: m = 1.4, 3.1 and 9.4).
-  static constexpr std::uint32_t kReverse = 0x80000000u;
-  std::size_t incidence_group() const { return incidence_group_; }
+  // The transposed copy of the list, built with it, on which the force loop runs: a lane of a
+  // vector per particle, each adding its own row in list order (the order of the rows' sums),
+  // with its own coordinates loaded once and its partners' from contiguous columns. Within
+  // each block of kSumBlock slots the particles are taken by decreasing row length (ties by
+  // slot) in groups of kLanes: members()[kLanes g + l] is the particle of lane l of group g
+  // (past the last particle, the group's first again: a lane without a row, live_lanes(g)
+  // tells). Sorted, the rows of a group are alike in length, so few slots are dummies (3.5%
+  // in the coexistence bench state, 43% in slot order). Group g has columns [column_firsts()[g],
+  // column_firsts()[g + 1]), as many as its longest row; slot kLanes c + l of column c names
+  // the c-th partner of lane l's particle, in row order, or, past its row's end, the particle
+  // itself: a dummy, which the force loop takes as out of range (a real entry never names its
+  // own particle). Group g lies in block g / kGroupsPerBlock, so its slots are written by the
+  // block that owns their entries, as with the rows. Entry e of row i is slot
+  // slot_of_entry(i, e) = first_slots()[i] + kLanes (e - first(i)). For the partner's share,
+  // [named_offsets()[j], named_offsets()[j + 1]) in named_slots() are the slots naming j in
+  // increasing entry order, then copies of padding_slot() up to a multiple of
+  // named_group(): "own slots in row order, then the slots naming i" is the order of the
+  // force sums whatever the layout and the thread count.
+  static constexpr std::size_t kLanes = 8;
+  static constexpr std::size_t kGroupsPerBlock = kSumBlock / kLanes;
+  static_assert(kSumBlock % kLanes == 0, "a group of lanes lies within one block");
+  std::size_t slots() const { return slot_partner_.size(); }
+  std::size_t groups() const { return column_first_.size() - 1; }
+  std::size_t live_lanes(std::size_t g) const { return std::min(kLanes, particles_ - kLanes * g); }
+  // Members and partners are 64-bit, as wide as the doubles they index: the force loop loads
+  // and compares them in vectors of the same width as its doubles' (lanes.hpp).
+  const std::uint64_t* members() const { return member_.data(); }
+  const std::uint32_t* column_firsts() const { return column_first_.data(); }
+  const std::uint64_t* slot_partners() const { return slot_partner_.data(); }
+  const std::uint32_t* first_slots() const { return first_slot_.data(); }
+  std::size_t slot_of_entry(std::size_t i, std::size_t e) const { return first_slot_[i] + kLanes * (e - offset_[i]); }
+  // The same for every entry at once, for loops over entries in order.
+  const std::uint32_t* entry_slots() const { return entry_slot_.data(); }
+  // The named slots in groups of fixed length (a particle is named by 0 to 7 entries at
+  // random, and a loop that ends at a random count mispredicts its exit every time), padded
+  // with padding_slot(), one past the last slot, where per-slot force arrays hold +0.0 (x -
+  // (+0.0) is x for every x). The group is 4 where the mean number m of entries naming a
+  // particle (m = entries / particles) is in [1, 3), else 2: where particles are named a few
+  // times, a group that most of them fill in one pass; elsewhere, little padding (chosen on
+  // the bench scenes, bench/LAYOUT.md).
+  std::size_t named_group() const { return named_group_; }
   // Forces the group of every list built from now on (1, 2 or 4; 0: by m as above), for tests
   // and benchmarks: every group gives the same bits. Process-wide.
-  static void force_incidence_group(std::size_t group);
-  // The entry index one past the last: per-entry arrays hold a neutral element there.
-  std::uint32_t padding_entry() const { return std::uint32_t(list_.size()); }
-  const std::uint32_t* incidence_offsets() const { return incidence_offset_.data(); }
-  const std::uint32_t* incidences() const { return incidence_.data(); }
-  // The lower slot i of each entry (the row it sits in), for loops over entries.
-  const std::uint32_t* owners() const { return owner_.data(); }
-  // The entries whose partner is j, for j's share of the pair forces.
-  const std::uint32_t* reverse_begin(std::size_t j) const { return reverse_.data() + reverse_offset_[j]; }
-  const std::uint32_t* reverse_end(std::size_t j) const { return reverse_.data() + reverse_offset_[j + 1]; }
+  static void force_named_group(std::size_t group);
+  std::uint32_t padding_slot() const { return std::uint32_t(slot_partner_.size()); }
+  const std::uint32_t* named_offsets() const { return named_offset_.data(); }
+  const std::uint32_t* named_slots() const { return named_.data(); }
+  // Each slot's ContactState (see contact_states), which the force loop updates; dummy slots
+  // stay separated. 64-bit, as the indices, for the same reason.
+  std::uint64_t* slot_states() { return slot_state_.data(); }
+  const std::uint64_t* slot_states() const { return slot_state_.data(); }
   // The blocks (of kSumBlock slots) whose pairs the forces on block b need, in increasing
   // order: b itself and every block that owns an entry naming a particle of b (all <= b: an
   // entry's owner is its lower slot). The forces on b are complete once their pairs are.
@@ -83,11 +117,10 @@ class NeighbourList {
   const std::uint32_t* needed_blocks_end(std::size_t b) const { return needed_.data() + needed_offset_[b + 1]; }
   std::size_t first_owner_block(std::size_t b) const { return needed_[needed_offset_[b]]; }
   // Each listed pair's ContactState after the last force evaluation (separated, touching, or
-  // near: touched and not yet past the gap), for the collision counts; carried over by
-  // `build` for the pairs that stay listed (a pair leaves the list only beyond reach + skin,
-  // past the gap), kept by checkpoints.
-  std::vector<std::uint8_t>& contact_states() { return touching_; }
-  const std::vector<std::uint8_t>& contact_states() const { return touching_; }
+  // near: touched and not yet past the gap), per row entry, for the collision counts; carried
+  // over by `build` for the pairs that stay listed (a pair leaves the list only beyond reach +
+  // skin, past the gap), kept by checkpoints. Read from the slots.
+  std::vector<std::uint8_t> contact_states() const;
 
   long builds() const { return builds_; }
   double cutoff() const { return reach_ + skin_; }
@@ -120,16 +153,19 @@ class NeighbourList {
   Grid grid(const State& s) const;
   // `in_sorted_order`: s is in the order of the last spatial_order, whose cells it uses.
   void build_rows(const State& s, bool in_sorted_order);
-  void build_reverse();
+  // The transposed copy, the named slots and the blocks needed, from the rows; every slot
+  // separated.
+  void build_transposed();
 
   PeriodicBox box_;
   double reach_, skin_;
   std::vector<std::uint32_t> offset_, list_;
-  std::vector<std::uint32_t> reverse_offset_, reverse_, owner_;
-  std::vector<std::uint32_t> incidence_offset_, incidence_;
-  std::size_t incidence_group_ = 4;
+  std::vector<std::uint64_t> member_, slot_partner_;
+  std::vector<std::uint32_t> column_first_, first_slot_, entry_slot_;
+  std::vector<std::uint32_t> named_offset_, named_;
+  std::size_t named_group_ = 4, particles_ = 0;
   std::vector<std::uint32_t> needed_offset_, needed_;
-  std::vector<std::uint8_t> touching_;
+  std::vector<std::uint64_t> slot_state_;
   std::vector<double> ref_x_, ref_y_, ref_z_;
   long builds_ = 0;
   // The cells of the last spatial_order (its grid and each cell's first position), until the

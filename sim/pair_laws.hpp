@@ -4,15 +4,22 @@
 // `force` acts on particle i along n = (r_j - r_i)/|r_j - r_i|, so a positive value pulls i
 // towards j (attraction) and a negative one pushes it away. Each law also returns its
 // potential energy, zero beyond its range, so that force = -dU/dr (tested by finite difference).
+//
+// The pair laws are templates over their number type R: double for one pair, or the lanes of a
+// vector for the vectorised pair loop (lanes.hpp), with the same operations on each lane.
 #pragma once
 #include <cmath>
 
+#include "sim/lanes.hpp"
+
 namespace vdwgran {
 
-struct ForceEnergy {
-  double force;   // N, along n on particle i (pair laws) or along +z (walls)
-  double energy;  // J
+template <class R>
+struct ForceEnergyOf {
+  R force;   // N, along n on particle i (pair laws) or along +z (walls)
+  R energy;  // J
 };
+using ForceEnergy = ForceEnergyOf<double>;
 
 // Eq. (2): linear spring-dashpot for overlap delta = d - |r_ij| > 0.
 //   f_i = [-k delta + gamma (v_ij . n)] n,   U = k delta^2 / 2.
@@ -20,11 +27,15 @@ struct ForceEnergy {
 struct ContactLaw {
   double k;      // N/m
   double gamma;  // kg/s
-  ForceEnergy eval(double delta, double vn) const {
+  template <class R>
+  ForceEnergyOf<R> eval(R delta, R vn) const {
     return {-k * delta + gamma * vn, 0.5 * k * delta * delta};
   }
   // Power taken by the dashpot, gamma vn^2 >= 0.
-  double dissipation_rate(double vn) const { return gamma * vn * vn; }
+  template <class R>
+  R dissipation_rate(R vn) const {
+    return gamma * vn * vn;
+  }
 };
 
 // The van der Waals laws are written without branches (selects instead of ifs, every
@@ -39,11 +50,13 @@ struct VdwShifted {
   double prefactor;  // H_shift d / 24, J m
   double offset;     // d / c, m
   double cutoff;     // h_c, m
-  ForceEnergy eval(double h) const {
-    const double s = 1.0 / ((h > 0.0 ? h : 0.0) + offset);
-    const bool inside = h <= cutoff;
-    const double attraction = prefactor * s * s, well = -prefactor * (s - 1.0 / (cutoff + offset));
-    return {((h > 0.0) & inside) ? attraction : 0.0, inside ? well : 0.0};
+  template <class R>
+  ForceEnergyOf<R> eval(R h) const {
+    const R zero = splat<R>(0.0);
+    const R s = 1.0 / ((h > zero ? h : zero) + offset);
+    const auto inside = h <= splat<R>(cutoff);
+    const R attraction = prefactor * s * s, well = -prefactor * (s - 1.0 / (cutoff + offset));
+    return {((h > zero) & inside) ? attraction : zero, inside ? well : zero};
   }
 };
 
@@ -54,21 +67,26 @@ struct VdwHamaker {
   double prefactor;   // H d / 24, J m
   double saturation;  // h0, m
   double cutoff;      // h_c, m
-  ForceEnergy eval(double h) const {
-    const double hs = h > saturation ? h : saturation;
-    const bool inside = h <= cutoff;
-    const double attraction = prefactor / (hs * hs);
+  template <class R>
+  ForceEnergyOf<R> eval(R h) const {
+    const R zero = splat<R>(0.0), h0 = splat<R>(saturation);
+    const R hs = h > h0 ? h : h0;
+    const auto inside = h <= splat<R>(cutoff);
+    const R attraction = prefactor / (hs * hs);
     const double tail = 1.0 / cutoff, f0 = prefactor / (saturation * saturation);
-    const double plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > 0.0 ? h : 0.0) - saturation);
-    const double well = -prefactor * (1.0 / hs - tail);
-    const double energy = !inside ? 0.0 : h > saturation ? well : plateau;
-    return {((h > 0.0) & inside) ? attraction : 0.0, energy};
+    const R plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > zero ? h : zero) - saturation);
+    const R well = -prefactor * (1.0 / hs - tail);
+    const R energy = !inside ? zero : h > h0 ? well : plateau;
+    return {((h > zero) & inside) ? attraction : zero, energy};
   }
 };
 
 // vdw.model = "off".
 struct VdwOff {
-  ForceEnergy eval(double) const { return {0.0, 0.0}; }
+  template <class R>
+  ForceEnergyOf<R> eval(R) const {
+    return {splat<R>(0.0), splat<R>(0.0)};
+  }
 };
 
 // Eq. (5), a flat wall: overlap zeta = d/2 - |z_w - z_i| > 0,

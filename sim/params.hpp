@@ -61,7 +61,7 @@ inline constexpr long kMaxParticles = 100000000;         // the bound of particl
 inline constexpr double kMaxNeighbourCells = 4294967295.0;  // cell indices are 32-bit
 // The cells of the neighbour grid (edge 1 + vdw.cutoff_d + run.skin_d), at most.
 double neighbour_cells(const Scene& s);
-// Bytes a run of the scene needs, about: per particle (state, neighbour list, incidence lists,
+// Bytes a run of the scene needs, about: per particle (state, neighbour list and its transposed copy,
 // trajectory buffer, measured on dense and dilute scenes, with a margin) plus per cell. `run`
 // compares it with the memory the process may use before allocating anything.
 double memory_estimate_bytes(const Scene& s);

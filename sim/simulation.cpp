@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -11,6 +12,7 @@
 #include "sim/error.hpp"
 #include "sim/hash.hpp"
 #include "sim/init.hpp"
+#include "sim/pair_kernel.hpp"
 
 namespace vdwgran {
 namespace {
@@ -244,167 +246,40 @@ void Simulation::take_drift() {
 
 namespace {
 
-// Everything the force loops read. The loops work on a local copy: a store through
-// std::uint8_t* could otherwise alias anything, and the compiler would reload every pointer
-// and constant after each such store.
-template <class Vdw>
-struct ForceInputs {
-  std::uint8_t* was;  // per entry: its ContactState after the last evaluation
-  double* pf;         // per entry: the force on its lower slot
-  const std::uint32_t *first, *owner, *partner, *inc_first, *inc;
-  const double *x, *y, *z, *pvx, *pvy, *pvz;
-  double *fx, *fy, *fz;
-  std::uint8_t* wall_touching;
-  Vdw vdw;
-  ContactLaw contact;
-  WallLaw wall;
-  WallState w;
-  double d, reach2, lx, ly;
-  double gap;     // kSeparationGap_d * d: a contact counts only from beyond it
-  double weight;  // m g
-};
-
-// The vector form of the pair loop runs over chunks of a block's entries, and what must be
-// summed in entry order comes out per entry; the block then adds it up in order.
-constexpr std::size_t kPairChunk = 64;
-struct PairTerms {
-  double loss[kPairChunk], contact_energy[kPairChunk], vdw_energy[kPairChunk];
-  double touch[kPairChunk];  // contact_now: 1 touching, 2 within the gap, 0 beyond it
-};
-
-// The one pair loop, over entries [k0, k1) (pairs i < j): the contact law (h < 0) or the van
-// der Waals law (h >= 0); the force on i goes into the entry. Entries listed within reach +
-// skin but beyond the range get zero force and no terms. Each entry's ContactState (in `was`)
-// follows: a new contact (a collision) is one that touches from kSeparated, and a pair is
-// separated beyond the gap or beyond the range (see kSeparationGap_d). Two forms, chosen per
-// block (see pairs_of_block): kVector has no branch, so that the compiler vectorises it
-// (where a block's pairs are in range or not, touching or not, at random, a mispredicted
-// branch costs more than the arithmetic it skips), and leaves the terms of the ordered sums
-// and the contact states in t; the scalar form skips the pairs beyond the range and adds the
-// terms to `sums` as it goes. Per entry
-// both do the same IEEE operations in the same order (no FMA: -ffp-contract=off; the +0.0
-// the vector form adds for a skipped entry leaves sums of non-negative terms, or of terms
-// that start at +0.0, as they were), so the two forms give the same bits.
-template <class Vdw, bool kEnergy, bool kVector>
-[[gnu::always_inline]] inline void pair_loop_body(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1,
-                                                  Simulation::BlockSums& sums, PairTerms& t) {
+// The terms of the block's pair sums over entries [e0, e1) in entry order (rows in slot order,
+// each in list order), whatever order the pair loop took the slots in: each sum in the order
+// of the row-wise loop. Slots beyond the range hold +0.0, which leaves these sums (of
+// non-negative terms, or starting at +0.0) as they were.
+template <class Vdw, bool kEnergy>
+void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t e1, Simulation::BlockSums& sums) {
   const ForceInputs<Vdw> a = in;
-  std::uint8_t* __restrict was = a.was;
-  double* __restrict pf = a.pf;
-  double* __restrict loss = t.loss;
-  double* __restrict contact_energy = t.contact_energy;
-  double* __restrict vdw_energy = t.vdw_energy;
-  double* __restrict touching = t.touch;
-  std::uint64_t new_contacts = 0, contacts = 0;
-  double max_overlap = sums.max_overlap;
-  auto wrap = [](double d, double l) {
-    return kVector ? PeriodicBox::wrap_delta_select(d, l) : PeriodicBox::wrap_delta(d, l);
-  };
-  auto entry = [&](std::size_t k) {
-    const std::uint32_t i = a.owner[k], j = a.partner[k];
-    const double dx = wrap(a.x[j] - a.x[i], a.lx);
-    const double dy = wrap(a.y[j] - a.y[i], a.ly);
-    const double dz = a.z[j] - a.z[i];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const bool in_range = r2 < a.reach2;
-    if constexpr (!kVector) {
-      if (!in_range) {
-        was[k] = kSeparated;
-        pf[3 * k] = pf[3 * k + 1] = pf[3 * k + 2] = 0.0;
-        return;
-      }
-    }
-    const double r = std::sqrt(r2), inv = 1.0 / r;
-    const double nx = dx * inv, ny = dy * inv, nz = dz * inv, h = r - a.d;
-    const bool touch = h < 0.0;  // never beyond the range: there h > cutoff > 0
-    const bool separated = !in_range | (h > a.gap);  // (the scalar form left out-of-range above)
-    const double dvx = a.pvx[j] - a.pvx[i], dvy = a.pvy[j] - a.pvy[i], dvz = a.pvz[j] - a.pvz[i];
-    const double vn = dvx * nx + dvy * ny + dvz * nz;
-    const ForceEnergy c = a.contact.eval(-h, vn);
-    const ForceEnergy v = a.vdw.eval(h);  // zero force and energy beyond the range
-    const double f = touch ? c.force : v.force;
-    const double fx = f * nx, fy = f * ny, fz = f * nz;
-    pf[3 * k] = in_range ? fx : 0.0;
-    pf[3 * k + 1] = in_range ? fy : 0.0;
-    pf[3 * k + 2] = in_range ? fz : 0.0;
-    const double rate = a.contact.dissipation_rate(vn);
-    if constexpr (kVector) {
-      // The contact states after the loop: bytes and counters here would narrow the vectors.
-      touching[k - k0] = touch ? 1.0 : separated ? 0.0 : 2.0;  // contact_now, as a double
-      loss[k - k0] = touch ? rate : 0.0;
-    } else {
-      new_contacts += std::uint64_t(touch & (was[k] == kSeparated));
-      was[k] = next_contact_state(was[k], contact_now(touch, separated));
-      contacts += std::uint64_t(touch);
-      sums.pair_loss += touch ? rate : 0.0;
-    }
-    if constexpr (kEnergy) {
-      if constexpr (kVector) {
-        contact_energy[k - k0] = touch ? c.energy : 0.0;
-        vdw_energy[k - k0] = v.energy;
-      } else {
-        sums.contact_energy += touch ? c.energy : 0.0;
-        sums.vdw_energy += v.energy;
-      }
-      max_overlap = std::max(max_overlap, -h);  // max: exact in any order
-    }
-  };
-  if constexpr (kVector) {
-#pragma omp simd reduction(max : max_overlap)
-    for (std::size_t k = k0; k < k1; ++k) entry(k);
-    for (std::size_t k = k0; k < k1; ++k) {
-      const unsigned now = unsigned(touching[k - k0]);  // 0, 1 or 2: exact
-      new_contacts += std::uint64_t(now & (was[k] == kSeparated));  // now & 1: touching
-      was[k] = next_contact_state(was[k], now);
-      contacts += std::uint64_t(now & 1);
-    }
-  } else {
-    for (std::size_t k = k0; k < k1; ++k) entry(k);
+  double loss = sums.pair_loss, contact_energy = sums.contact_energy, vdw_energy = sums.vdw_energy;
+  for (std::size_t e = e0; e < e1; ++e) {
+    const std::uint32_t k = a.entry_slot[e];
+    loss += a.loss[k];
+    if constexpr (kEnergy) contact_energy += a.contact_energy[k], vdw_energy += a.vdw_energy[k];
   }
-  sums.new_contacts += new_contacts, sums.max_overlap = max_overlap;
-  if constexpr (kEnergy) sums.contacts += contacts;
+  sums.pair_loss = loss;
+  if constexpr (kEnergy) sums.contact_energy = contact_energy, sums.vdw_energy = vdw_energy;
 }
+
+// The particle pass adds the pair losses of this many rows at a time.
+constexpr std::size_t kTermRun = 8;
 
 template <class Vdw, bool kEnergy>
-using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&,
-                          PairTerms&);
-
-template <class Vdw, bool kEnergy, bool kVector>
-void pair_loop(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1, Simulation::BlockSums& sums,
-               PairTerms& t) {
-  pair_loop_body<Vdw, kEnergy, kVector>(in, k0, k1, sums, t);
-}
-
-#if defined(__x86_64__) && !defined(__AVX2__)
-// The vector form compiled for AVX-512 (eight entries at a time, and 32 registers: the AVX2
-// build takes eight at a time too, the 32-bit indices filling a register, and spills), or for
-// AVX2 (four doubles a register), where the CPU has them; the baseline x86-64 build of it
-// takes two at a time (SSE2). The same operations on each entry: the same bits.
-template <class Vdw, bool kEnergy>
-[[gnu::target("avx2")]] void pair_loop_avx2(const ForceInputs<Vdw>& in, std::size_t k0, std::size_t k1,
-                                            Simulation::BlockSums& sums, PairTerms& t) {
-  pair_loop_body<Vdw, kEnergy, true>(in, k0, k1, sums, t);
-}
-
-template <class Vdw, bool kEnergy>
-[[gnu::target("avx512f,avx512dq,avx512vl,avx512bw")]] void pair_loop_avx512(const ForceInputs<Vdw>& in, std::size_t k0,
-                                                                          std::size_t k1, Simulation::BlockSums& sums,
-                                                                          PairTerms& t) {
-  pair_loop_body<Vdw, kEnergy, true>(in, k0, k1, sums, t);
-}
-#endif
+using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&);
 
 // The vector form this CPU runs best.
 template <class Vdw, bool kEnergy>
 PairLoop<Vdw, kEnergy> vector_pair_loop() {
-#if defined(__x86_64__) && !defined(__AVX2__)
+#if defined(__x86_64__)
   const PairKernel kernel = pair_kernel();
   if (kernel == PairKernel::vector_avx512 || (kernel == PairKernel::automatic && cpu_has_avx512()))
     return pair_loop_avx512<Vdw, kEnergy>;
   if (kernel != PairKernel::vector_baseline && kernel != PairKernel::timed_baseline && cpu_has_avx2())
     return pair_loop_avx2<Vdw, kEnergy>;
 #endif
-  return pair_loop<Vdw, kEnergy, true>;
+  return pair_loop<Vdw, kEnergy, Lanes2>;
 }
 
 }  // namespace
@@ -499,29 +374,39 @@ void Simulation::schedule(std::size_t chunks) {
 }
 
 // The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
-//   pairs:     the one pair loop, over the list's entries (pairs i < j) of a block's rows: the
-//              contact law (h < 0) or the van der Waals law (h >= 0); the force on i is stored
-//              in the pair's entry.
-//   particles: each particle adds the forces of its own entries and subtracts those of the
-//              entries that name it (both in the list's fixed order), adds its walls and
-//              gravity, takes its second half kick, and the next step's first half kick and
-//              drift (into next_: the pair loop of other blocks still reads x and v~).
+//   pairs:     the one pair loop (pair_kernel.hpp), over the groups of the block's particles
+//              in the transposed neighbour list: per pair i < j the contact law (h < 0) or the
+//              van der Waals law (h >= 0); the force on i is summed in i's lane (its own
+//              entries, in row order) and stored in the pair's slot; with energies, the block's
+//              pair terms (losses, energies) are then added up in entry order.
+//   particles: each particle subtracts the forces of the slots that name it (in the list's
+//              fixed entry order), adds its walls and gravity, takes its second half kick, and
+//              the next step's first half kick and drift (into next_: the pair loop of other
+//              blocks still reads x and v~); without energies, the block's pair losses are
+//              added up in entry order along the way.
 // The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
 // step 1 stores (once per particle: a dense plug lists five or more pairs per particle);
-// the initial evaluation uses v(0). Each particle writes only its own slots and entries, and
+// the initial evaluation uses v(0). Each block writes only its own particles and slots, and
 // the losses, powers and counts are summed per block in slot and entry order: the bits do not
 // depend on the thread count.
 template <class Vdw, bool kEnergy>
 void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
-  // One entry more, the incidences' padding: a force of -0.0, which adds nothing.
-  if (pair_force_.size() < 3 * list_.entries() + 3) pair_force_.resize(3 * list_.entries() + 3);
+  // One slot more, the padding of the named slots: a force of +0.0, which subtracts nothing.
+  const std::size_t slots = list_.slots() + 1;
+  for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_, &slot_loss_})
+    if (v->size() < slots) v->resize(slots);
+  if (kEnergy)
+    for (auto* v : {&slot_contact_energy_, &slot_vdw_energy_})
+      if (v->size() < slots) v->resize(slots);
+  for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_}) (*v)[list_.padding_slot()] = 0.0;
   for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx, &next_.pvy, &next_.pvz})
     v->resize(n);
-  std::fill_n(pair_force_.begin() + 3 * list_.padding_entry(), 3, -0.0);
   using Inputs = ForceInputs<Vdw>;
-  const Inputs inputs{list_.contact_states().data(), pair_force_.data(), list_.offsets(), list_.owners(),
-                      list_.partners(), list_.incidence_offsets(), list_.incidences(),
+  const Inputs inputs{list_.slot_states(), slot_fx_.data(), slot_fy_.data(), slot_fz_.data(),
+                      slot_loss_.data(), slot_contact_energy_.data(), slot_vdw_energy_.data(),
+                      list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
+                      list_.named_slots(), list_.members(), list_.slot_partners(),
                       state_.x.data(), state_.y.data(), state_.z.data(),
                       pass == Pass::step ? pvx_.data() : state_.vx.data(),
                       pass == Pass::step ? pvy_.data() : state_.vy.data(),
@@ -532,7 +417,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                       derived_.diameter, derived_.reach * derived_.reach,
                       derived_.box[0], derived_.box[1],
                       kSeparationGap_d * derived_.diameter,
-                      derived_.mass * scene_.gravity};
+                      derived_.mass * scene_.gravity, n};
   const bool parallel = n >= kParallelMin;
   // Per block, the faster form. With AVX2 or AVX-512 that is the vector form on every bench
   // scene. With SSE2 only, the scalar form wins where the branches predict (a dilute gas), so
@@ -541,40 +426,32 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   // only add the risk of a timing disturbed by the machine (an interrupt) picking the scalar
   // form, 2-3 times slower in a plug, until the next rebuild. The forms give the same bits,
   // so the choice, timing noise and all, changes only the speed.
-  const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, false>;
+  const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, double>;
   const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
   const PairKernel forced = pair_kernel();
   const bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
   const long trial = timed ? evaluations_since_build_ : 0;
   const bool new_list = evaluations_since_build_ == 0;
   ++evaluations_since_build_;
+  const std::size_t groups = list_.groups();
   auto pairs_of_block = [&](std::size_t b) {
     BlockSums sums;
-    PairTerms terms;
-    const std::size_t begin = inputs.first[b * kSumBlock], end = inputs.first[std::min(n, (b + 1) * kSumBlock)];
+    const std::size_t g0 = b * NeighbourList::kGroupsPerBlock, g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
     const bool use_vector = timed ? (trial == 1 ? false : trial == 2 ? true : blocks_[b].vector != 0)
                                   : forced != PairKernel::scalar;
     const bool timing = trial == 1 || trial == 2;
     const auto started = timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-    if (!use_vector) {
-      scalar(inputs, begin, end, sums, terms);
-    } else {
-      for (std::size_t k0 = begin; k0 < end; k0 += kPairChunk) {
-        const std::size_t k1 = std::min(end, k0 + kPairChunk);
-        vector(inputs, k0, k1, sums, terms);
-        // The terms in entry order: the sums the scalar form adds up as it goes.
-        for (std::size_t k = 0; k < k1 - k0; ++k) sums.pair_loss += terms.loss[k];
-        if constexpr (kEnergy) {
-          for (std::size_t k = 0; k < k1 - k0; ++k) sums.contact_energy += terms.contact_energy[k];
-          for (std::size_t k = 0; k < k1 - k0; ++k) sums.vdw_energy += terms.vdw_energy[k];
-        }
-      }
-    }
+    (use_vector ? vector : scalar)(inputs, g0, g1, sums);
     if (timing) {
       const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       if (trial == 1) blocks_[b].scalar_seconds = took;
       else blocks_[b].vector = took < blocks_[b].scalar_seconds;
     }
+    // With energies, the pairs' contact energies come before the walls' in the block's sum: all
+    // its pair terms here (without, the particle pass adds the losses as it goes).
+    if constexpr (kEnergy)
+      ordered_pair_terms<Vdw, kEnergy>(inputs, inputs.first[b * kSumBlock],
+                                       inputs.first[std::min(n, (b + 1) * kSumBlock)], sums);
     blocks_[b].sums = sums;
   };
 
@@ -592,19 +469,25 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
     BlockSums sums = blocks_[b].sums;
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
+    std::size_t next_term = a.first[begin];  // of the pair losses in entry order (without energies)
     for (std::size_t i = begin; i < end; ++i) {
-      // +pf for i's own entries, -pf for those naming i (x + (-1 * p) is x - p exactly), in
-      // groups of kGroup (1, 2 or 4, as the list chose); the padding names the extra entry, whose
-      // force is -0.0, and x + (-0.0) is x for every x: the bits of the plain sum, no branch.
-      double fx = 0, fy = 0, fz = 0;
-      static_assert(NeighbourList::kReverse == 1u << 31);
-      static constexpr double kSign[2] = {1.0, -1.0};
-      for (std::size_t r0 = a.inc_first[i]; r0 < a.inc_first[i + 1]; r0 += kGroup)
+      // The pair losses of the rows so far, every kTermRun particles (a chain of additions in
+      // entry order, which the work on the particles overlaps).
+      if (!kEnergy && ((i - begin) % kTermRun == 0 || i + 1 == end)) {
+        const std::size_t upto = a.first[i + 1 == end ? end : i];
+        double loss = sums.pair_loss;
+        for (; next_term < upto; ++next_term) loss += a.loss[a.entry_slot[next_term]];
+        sums.pair_loss = loss;
+      }
+      // i's own entries, summed by the pair loop, then minus the slots naming i, in entry
+      // order, in groups of kGroup (1, 2 or 4, as the list chose); the padding names the
+      // padding slot, whose force is +0.0, and x - (+0.0) is x for every x: the bits of the
+      // plain sum, no branch.
+      double fx = a.fx[i], fy = a.fy[i], fz = a.fz[i];
+      for (std::size_t r0 = a.named_first[i]; r0 < a.named_first[i + 1]; r0 += kGroup)
         for (std::size_t r = r0; r < r0 + kGroup; ++r) {
-          const std::uint32_t e = a.inc[r];
-          const std::size_t k = e & ~NeighbourList::kReverse;
-          const double sign = kSign[e >> 31];  // +1, or -1 with kReverse
-          fx += sign * a.pf[3 * k], fy += sign * a.pf[3 * k + 1], fz += sign * a.pf[3 * k + 2];
+          const std::uint32_t k = a.named[r];
+          fx -= a.px[k], fy -= a.py[k], fz -= a.pz[k];
         }
 
       // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
@@ -639,8 +522,9 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
                                   std::uint64_t(touch_top & (was_top == kSeparated));
         const bool beyond_bottom = zi > a.w.z_bottom + a.wall.radius + a.gap;
         const bool beyond_top = zi < a.w.z_top - a.wall.radius - a.gap;
-        a.wall_touching[i] = std::uint8_t(next_contact_state(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
-                                          next_contact_state(was_top, contact_now(touch_top, beyond_top)) << 2);
+        a.wall_touching[i] =
+            std::uint8_t(next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
+                         next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
       }
       fz += f_wall - a.weight;
       a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
@@ -650,7 +534,7 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
     blocks_[b].moved = kick_drift_of(drift, begin, end);
     blocks_[b].sums = sums;
   };
-  const std::size_t group = list_.incidence_group();
+  const std::size_t group = list_.named_group();
   auto particles_of_block = [&](std::size_t b) {
     if (group == 1) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 1>{});
     else if (group == 2) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 2>{});

@@ -32,7 +32,7 @@ struct StepTimers {
   double integration = 0;  // walls, books (and the first kick and drift when not fused)
   double neighbours = 0;   // wrap, spatial order, list rebuild
   double pairs = 0;        // the pair pass
-  double particles = 0;    // reverse sums, walls, second kick, the next first kick and drift
+  double particles = 0;    // the sums of the slots naming each particle, walls, second kick, the next first kick and drift
   // Of the fused passes: the busiest thread's seconds and the threads' mean, summed over
   // steps (their ratio is the load balance; blocks left to wait for all pairs are not counted).
   double busiest_thread = 0, mean_thread = 0;
@@ -103,8 +103,9 @@ class Simulation {
   WallState walls_{};
   double initial_energy_ = 0;
   bool energies_current_ = false;
-  // Scratch: the force on the lower slot of each listed pair (x, y, z per entry).
-  std::vector<double> pair_force_;
+  // Scratch, per slot of the transposed neighbour list (and its padding slot): the force on
+  // the lower slot of the pair, and the terms of the block sums taken in entry order.
+  std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_, slot_vdw_energy_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
   // displacement, the pairs-done stamp, whether its particles were taken at the end of a
   // run, the choice of pair loop. Each record has cache lines of its own: threads write

@@ -43,15 +43,18 @@ enum ContactState : std::uint8_t { kSeparated = 0, kTouching = 1, kNear = 2 };
 inline constexpr double kSeparationGap_d = 0.05;
 
 // What one evaluation finds: touching (h < 0), within the gap (0 <= h <= gap: kNear), or
-// beyond it (kSeparated).
-inline unsigned contact_now(bool touch, bool separated) {
-  return unsigned(touch) | unsigned(!touch & !separated) << 1;
+// beyond it (kSeparated). T: an unsigned type; M: bool, or the masks of the vectorised pair
+// loop (lanes.hpp: -1 for true), whose lanes these work on one by one.
+template <class T = unsigned, class M = bool>
+inline T contact_now(M touch, M separated) {
+  return T(touch & 1) | T((!touch) & (!separated) & 1) << 1;
 }
 // The state after an evaluation that finds `now`: a pair within the gap stays near only if it
 // was touching or near. A contact counts when now == kTouching and was == kSeparated. Without
 // branches: it runs for every listed pair at every step, touching or not at random.
-inline std::uint8_t next_contact_state(std::uint8_t was, unsigned now) {
-  return std::uint8_t(now & (1u | unsigned(was != kSeparated) << 1));
+template <class T>
+inline T next_contact_state(T was, T now) {
+  return now & (1 | T((was != std::uint64_t(kSeparated)) & 1) << 1);
 }
 
 // The energy books (PHYSICS.md "Energy bookkeeping"), accumulated every step by the
