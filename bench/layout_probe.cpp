@@ -5,6 +5,8 @@
 //   build/bench/layout_probe [repetitions=15] [evaluations=100]     (about 15 s here)
 //
 // On the coexistence state (bench::coexistence(), bench/coexistence_state.txt), one thread:
+// (Simulation has run the transposed half list since: `real` is that layout now, and `half`
+// the one it replaced, built here from the rows; bench/LAYOUT.md, last section.)
 //   real         Simulation::step: its CPU time, times the share of the fused force passes in
 //                its StepTimers (pair loop, incidence sums, walls, second kick, next first
 //                kick and drift); wall-clock shares, so noisy;

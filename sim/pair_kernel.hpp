@@ -179,9 +179,10 @@ void pair_loop(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
   PairSlots<R, Vdw, kEnergy>::groups(in, g0, g1, sums);
 }
 
-// The vector form compiled for AVX2 (Lanes4: a column in two registers) and for AVX-512
-// (Lanes8: in one), instantiated in pair_loop_avx2.cpp and pair_loop_avx512.cpp for every
-// van der Waals law, with and without energies; for CPUs that have them (cpu.hpp).
+// The vector form compiled for AVX2 (Lanes4: half a column a register) and for AVX-512
+// (Lanes8: a column a register), instantiated in pair_loop_avx2.cpp and pair_loop_avx512.cpp
+// for every van der Waals law, with and without energies; for CPUs that have them (cpu.hpp).
+// The baseline x86-64 build of the vector form is pair_loop<Vdw, kEnergy, Lanes2> (SSE2).
 template <class Vdw, bool kEnergy>
 void pair_loop_avx2(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
                     Simulation::BlockSums& sums);
