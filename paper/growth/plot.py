@@ -41,7 +41,7 @@ OBSERVABLES = [  # (label, value of a run or None)
 
 fig = plt.figure(figsize=(7.4, 7.2))
 gs = fig.add_gridspec(2, max(len(starts), len(OBSERVABLES)), height_ratios=[1, 1.05],
-                      hspace=0.6, wspace=0.55, left=0.09, right=0.98, top=0.93, bottom=0.13)
+                      hspace=0.75, wspace=0.55, left=0.09, right=0.98, top=0.91, bottom=0.13)
 by = {(p["template"], p["run.dt"]): p for p in points}
 for k, s in enumerate(starts):
     ax = fig.add_subplot(gs[0, k])
@@ -80,8 +80,9 @@ for k, (label, value) in enumerate(OBSERVABLES):
         d = np.asarray(diffs)
         se = d.std(ddof=1) / math.sqrt(len(d))
         z = d.mean() / se if se > 0 else math.inf
-        ax.text(i, 1.0, f"{d.mean():+.3g}\n+-{se:.2g}\nz={z:+.1f}", ha="center", va="bottom",
-                fontsize=6, color=colours[dt], transform=ax.get_xaxis_transform())
+        ax.text(i, 1.01 + 0.2 * (i % 2), f"{d.mean():+.2g}\n+-{se:.2g}\nz={z:+.1f}",
+                ha="center", va="bottom", fontsize=6, color=colours[dt],
+                transform=ax.get_xaxis_transform())  # neighbours staggered: narrow panels
         lines.append(f"{label.replace(chr(10), ' ')}: dt = {dt:g} s minus {reference:g} s, paired "
                      f"over {len(d)} starts: {d.mean():+.4g} +- {se:.2g}, z = {z:+.1f}")
     ax.set_xticks(range(len(dts)), [f"{dt:g}" for dt in dts], fontsize=7)
@@ -94,7 +95,8 @@ print("\n".join(lines))
 s = points[0].summary
 seconds = sorted({round(p.result["run"]["steps"] * p["run.dt"], 9) for p in points})
 fig.suptitle(f"Growth from shared starts at A = {s['parameters']['amplitude_d']:g} d: each start "
-             f"(grey) at each dt, their mean (black); coloured: paired difference from {reference:g} s", fontsize=8.5)
+             f"(grey) at each dt, their mean (black);\ncoloured: the paired difference from "
+             f"{reference:g} s", fontsize=8.5)
 note = (f"SCALE={spec['scale']}: box {' x '.join(f'{v:g}' for v in s['box_d'])} d, "
         f"{' / '.join(f'{t:g}' for t in seconds)} s per run from frames of 2e-6 s runs "
         f"(paper/growth/starts/); mean +- standard error of the paired differences over the "
