@@ -302,7 +302,6 @@ void TrajectoryWriter::commit(long step) {
   if (!m.file.valid() || !m.open_series()) throw OutputError("cannot reopen " + m.part + ": " + h5::reason());
 }
 
-const std::string& TrajectoryWriter::part_path() const { return impl_->part; }
 
 void TrajectoryWriter::finish(long step) {
   Impl& m = *impl_;

@@ -48,7 +48,6 @@ class TrajectoryWriter {
   void commit(long step);
   // Marks the file complete, closes it and renames PATH.part to PATH.
   void finish(long step);
-  const std::string& part_path() const;
 
  private:
   TrajectoryWriter();

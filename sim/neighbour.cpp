@@ -341,16 +341,4 @@ void NeighbourList::restore(const State& reference, const std::vector<std::uint8
   builds_ = builds;
 }
 
-double NeighbourList::max_displacement_sq(const State& s) const {
-  double worst = 0;
-  const std::size_t n = s.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const double dx = PeriodicBox::wrap_delta(s.x[i] - ref_x_[i], box_.lx);
-    const double dy = PeriodicBox::wrap_delta(s.y[i] - ref_y_[i], box_.ly);
-    const double dz = s.z[i] - ref_z_[i];
-    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
-  }
-  return worst;
-}
-
 }  // namespace vdwgran

@@ -42,15 +42,13 @@ class NeighbourList {
   // section) are all that the threads' runs of blocks share. The cells are kept for the build
   // that follows.
   std::vector<std::uint32_t> spatial_order(const State& s);
-  // Rebuilds from the current positions and makes them the reference for `needs_rebuild`.
+  // Rebuilds from the current positions and makes them the reference positions (kept by
+  // checkpoints; the step measures each particle's move since them).
   // Per-entry contact states survive a rebuild for the pairs that stay in the list; when the
   // state was re-ordered since the last build, `order` maps the slots: it must be what
   // spatial_order just returned, with `s` re-ordered by it (the build then takes the cells
   // from that sort instead of sorting again).
   void build(const State& s, const std::vector<std::uint32_t>* order = nullptr);
-  // True when some particle has moved more than half the skin since the last build.
-  double max_displacement_sq(const State& s) const;
-  bool needs_rebuild(const State& s) const { return max_displacement_sq(s) > 0.25 * skin_ * skin_; }
 
   std::size_t first(std::size_t i) const { return offset_[i]; }  // entries of i: [first(i), first(i+1))
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }

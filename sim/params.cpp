@@ -100,7 +100,7 @@ Derived derive(const Scene& s) {
 
   switch (s.shift_scale_mode) {
     case ShiftScaleMode::number: d.shift_scale = s.shift_scale; break;
-    case ShiftScaleMode::paper_printed: d.shift_scale = 3.125e9; break;
+    case ShiftScaleMode::paper_printed: d.shift_scale = kPaperPrintedShiftScale; break;
     case ShiftScaleMode::energy: {
       // H_shift such that the two laws release the same energy between cutoff and contact.
       double original = hamaker_well_energy_quadrature(s.hamaker, s.diameter, s.saturation, d.cutoff);

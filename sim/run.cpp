@@ -439,6 +439,4 @@ void install_stop_handlers() {
   release_stop_signals();
 }
 
-int pending_stop_signal() { return int(g_stop_signal); }
-
 }  // namespace vdwgran

@@ -60,7 +60,5 @@ void release_stop_signals();
 // SIGINT and SIGTERM set a flag (nothing else: async-signal-safe) that runs poll every step;
 // then the held signals are released (one that came meanwhile sets the flag at once).
 void install_stop_handlers();
-// The signal caught since the handlers were installed, 0 if none.
-int pending_stop_signal();
 
 }  // namespace vdwgran

@@ -518,7 +518,7 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
     if (n->is_string()) {
       std::string v = r.text("vdw", "shift_scale", "", {"energy", "paper-printed"});
       s.shift_scale_mode = v == "energy" ? ShiftScaleMode::energy : ShiftScaleMode::paper_printed;
-      s.shift_scale = v == "energy" ? 0.0 : 3.125e9;
+      s.shift_scale = v == "energy" ? 0.0 : kPaperPrintedShiftScale;
     } else {
       s.shift_scale = r.number("vdw", "shift_scale", s.shift_scale);
       check("vdw.shift_scale", s.shift_scale, bounds("vdw.shift_scale"), " (H_shift / H), or \"energy\" | \"paper-printed\"");

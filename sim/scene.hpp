@@ -11,6 +11,8 @@ namespace vdwgran {
 
 enum class VdwModel { shifted, hamaker, off };
 enum class ShiftScaleMode { number, energy, paper_printed };
+// H_shift / H as printed in the paper, taken by vdw.shift_scale = "paper-printed".
+inline constexpr double kPaperPrintedShiftScale = 3.125e9;
 enum class InitMode { gas, explicit_state };
 
 struct ScheduleStep {

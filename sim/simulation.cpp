@@ -664,29 +664,6 @@ Thermo Simulation::thermo() const {
   return t;
 }
 
-void Simulation::check_state() const {
-  const State& s = state_;
-  const double r = 0.5 * derived_.diameter;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const double q[6] = {s.x[i], s.y[i], s.z[i], s.vx[i], s.vy[i], s.vz[i]};
-    const char* names[6] = {"x", "y", "z", "vx", "vy", "vz"};
-    for (int k = 0; k < 6; ++k)
-      if (!std::isfinite(q[k])) {
-        std::ostringstream os;
-        os << "step " << s.step << ": particle " << s.id[i] << " has " << names[k] << " = " << q[k]
-           << " (not finite); the time step run.dt = " << scene_.dt << " s may be too large";
-        throw SimulationError(os.str());
-      }
-    if (s.z[i] < walls_.z_bottom - r || s.z[i] > walls_.z_top + r) {
-      std::ostringstream os;
-      os << "step " << s.step << ": particle " << s.id[i]
-         << " left the box through a wall: z = " << s.z[i] << " m, walls at " << walls_.z_bottom
-         << " and " << walls_.z_top << " m";
-      throw SimulationError(os.str());
-    }
-  }
-}
-
 std::string Simulation::state_hash() const {
   Fnv1a h;
   h.add_value(state_.step);

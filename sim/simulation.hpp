@@ -55,8 +55,6 @@ class Simulation {
   void step(bool with_energy);
   // The totals at the current step; requires the last evaluation to have had with_energy.
   Thermo thermo() const;
-  // Raises SimulationError naming the step, particle and quantity when the state is invalid.
-  void check_state() const;
 
   // Storage order changes at neighbour rebuilds: use state().slots()[id] to find a particle.
   const State& state() const { return state_; }
