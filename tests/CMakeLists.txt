@@ -1,4 +1,4 @@
-# All test suites (labels: unit, regression, pipeline, slurm, slow).
+# All test suites, named SUITE.CASE (labels: unit, regression, pipeline, fuzz, slurm, slow: the wall-clock bounds).
 find_package(GTest REQUIRED)
 add_subdirectory(sim)
 add_subdirectory(cli)

@@ -2,14 +2,14 @@
 # left open on a throw, files opened without locks.
 add_executable(test_h5 test_h5.cpp)
 target_link_libraries(test_h5 PRIVATE vdwgran_h5 GTest::gtest_main)
-add_test(NAME h5.test_h5 COMMAND test_h5)
-set_tests_properties(h5.test_h5 PROPERTIES LABELS "unit")
+add_test(NAME h5.library COMMAND test_h5)
+set_tests_properties(h5.library PROPERTIES LABELS "unit")
 # The layouts' readers and writers: a refused file names itself and leaves nothing open.
 add_executable(test_h5_layouts test_h5_layouts.cpp)
 target_link_libraries(test_h5_layouts PRIVATE vdwgran_export vdwgran_sim vdwgran_analysis
                                               vdwgran_h5 GTest::gtest_main)
-add_test(NAME h5.test_h5_layouts COMMAND test_h5_layouts)
-set_tests_properties(h5.test_h5_layouts PROPERTIES LABELS "unit")
+add_test(NAME h5.layouts COMMAND test_h5_layouts)
+set_tests_properties(h5.layouts PROPERTIES LABELS "unit")
 
 # Crafted HDF5 inputs for `vdwgran analyze` (issue 19): the corpus tests/h5/bad, each refused
 # with its exit status and message; and the reader fuzzed through files damaged from a seed.

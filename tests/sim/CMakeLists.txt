@@ -2,8 +2,9 @@
 function(vdwgran_sim_test name label)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE vdwgran_sim GTest::gtest_main)
-  add_test(NAME sim.${name} COMMAND ${name})
-  set_tests_properties(sim.${name} PROPERTIES LABELS "${label}")
+  string(REGEX REPLACE "^test_" "" short ${name})
+  add_test(NAME sim.${short} COMMAND ${name})
+  set_tests_properties(sim.${short} PROPERTIES LABELS "${label}")
 endfunction()
 
 vdwgran_sim_test(test_pair_laws unit)
