@@ -47,12 +47,8 @@ add_custom_target(provenance_header
 
 add_subdirectory(h5)
 add_subdirectory(sim)
-if(EXISTS ${CMAKE_SOURCE_DIR}/analysis/CMakeLists.txt)
-  add_subdirectory(analysis)
-endif()
-if(TARGET vdwgran_analysis)
-  add_subdirectory(export)
-endif()
+add_subdirectory(analysis)
+add_subdirectory(export)
 add_subdirectory(app)
 add_subdirectory(bench)
 

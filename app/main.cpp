@@ -13,12 +13,8 @@
 #include "sim/provenance.hpp"
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
-#ifdef VDWGRAN_HAVE_ANALYZE
 #include "app/analyze_command.hpp"
-#endif
-#ifdef VDWGRAN_HAVE_EXPORT
 #include "app/export_command.hpp"
-#endif
 
 namespace {
 
@@ -99,12 +95,8 @@ int main(int argc, char** argv) {
   app.add_flag("--version", version, "print the version and the git commit it was built from");
   add_run_command(app);
   vdwgran::add_info_command(app);
-#ifdef VDWGRAN_HAVE_ANALYZE
   vdwgran::add_analyze_command(app);
-#endif
-#ifdef VDWGRAN_HAVE_EXPORT
   vdwgran::add_export_command(app);
-#endif
   for (CLI::App* command : app.get_subcommands({}))
     if (command->get_name() != "run") command->preparse_callback([](std::size_t) { vdwgran::release_stop_signals(); });
   try {

@@ -1,5 +1,5 @@
 # Tests of the structure analysis (issue 3): one GoogleTest binary per file, one add_test
-# each, plus end-to-end runs of `vdwgran analyze` when the executable target exists.
+# each, plus end-to-end runs of `vdwgran analyze`.
 find_package(GTest REQUIRED)
 set(VDWGRAN_PYTHON "/usr/bin/python3" CACHE FILEPATH "Python with h5py and numpy")
 
@@ -32,46 +32,42 @@ file(MAKE_DIRECTORY ${H5PY_DIR})
 set_tests_properties(analysis.h5md_io PROPERTIES FIXTURES_REQUIRED analysis_h5py
                      ENVIRONMENT VDWGRAN_H5PY_TRAJ=${H5PY_TRAJ})
 
-if(TARGET vdwgran)
-  set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
-  add_test(NAME analysis.cli_h5py
-           COMMAND $<TARGET_FILE:vdwgran> analyze ${H5PY_TRAJ} -o ${H5PY_DIR}/out
-                   --diameter 7e-5 --frames 0:-1)
-  set_tests_properties(analysis.cli_h5py PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED analysis_h5py FIXTURES_SETUP analysis_h5py_out)
-  add_test(NAME analysis.cli_h5py_summary
-           COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.py
-                   ${H5PY_DIR}/out/summary.json PC-gas)
-  set_tests_properties(analysis.cli_h5py_summary PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED analysis_h5py_out)
-  add_test(NAME analysis.cli_needs_diameter
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_TRAJ};-o;${H5PY_DIR}/nodiam"
-                   -DEXPECT_RC=2 -DEXPECT_TEXT=--diameter -P ${EXPECT})
-  set_tests_properties(analysis.cli_needs_diameter PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED analysis_h5py)
-  add_test(NAME analysis.cli_not_hdf5
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt;-o;${H5PY_DIR}/bad"
-                   -DEXPECT_RC=2 "-DEXPECT_TEXT=is not an HDF5 file" -P ${EXPECT})
-  set_tests_properties(analysis.cli_not_hdf5 PROPERTIES LABELS unit)
-  add_test(NAME analysis.cli_missing_input
-           COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_DIR}/does_not_exist"
-                   -DEXPECT_RC=2 "-DEXPECT_TEXT=no such file" -P ${EXPECT})
-  set_tests_properties(analysis.cli_missing_input PROPERTIES LABELS unit)
-endif()
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME analysis.cli_h5py
+         COMMAND $<TARGET_FILE:vdwgran> analyze ${H5PY_TRAJ} -o ${H5PY_DIR}/out
+                 --diameter 7e-5 --frames 0:-1)
+set_tests_properties(analysis.cli_h5py PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED analysis_h5py FIXTURES_SETUP analysis_h5py_out)
+add_test(NAME analysis.cli_h5py_summary
+         COMMAND ${VDWGRAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.py
+                 ${H5PY_DIR}/out/summary.json PC-gas)
+set_tests_properties(analysis.cli_h5py_summary PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED analysis_h5py_out)
+add_test(NAME analysis.cli_needs_diameter
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_TRAJ};-o;${H5PY_DIR}/nodiam"
+                 -DEXPECT_RC=2 -DEXPECT_TEXT=--diameter -P ${EXPECT})
+set_tests_properties(analysis.cli_needs_diameter PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED analysis_h5py)
+add_test(NAME analysis.cli_not_hdf5
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt;-o;${H5PY_DIR}/bad"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=is not an HDF5 file" -P ${EXPECT})
+set_tests_properties(analysis.cli_not_hdf5 PROPERTIES LABELS unit)
+add_test(NAME analysis.cli_missing_input
+         COMMAND ${CMAKE_COMMAND} "-DCOMMAND=$<TARGET_FILE:vdwgran>;analyze;${H5PY_DIR}/does_not_exist"
+                 -DEXPECT_RC=2 "-DEXPECT_TEXT=no such file" -P ${EXPECT})
+set_tests_properties(analysis.cli_missing_input PROPERTIES LABELS unit)
 
 # The simulator's own output, end to end: a short run of the demo scene, then analyze.
-if(TARGET vdwgran)
-  set(SIM_RUN ${CMAKE_CURRENT_BINARY_DIR}/sim_run)
-  add_test(NAME analysis.sim_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SIM_RUN})
-  set_tests_properties(analysis.sim_clean PROPERTIES LABELS unit FIXTURES_SETUP analysis_sim_clean)
-  add_test(NAME analysis.sim_run
-           COMMAND $<TARGET_FILE:vdwgran> run ${CMAKE_SOURCE_DIR}/sim/scenes/demo.toml -o ${SIM_RUN}
-                   --set run.steps=2000 --set run.snapshot_every=1000 --threads 1)
-  set_tests_properties(analysis.sim_run PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED analysis_sim_clean FIXTURES_SETUP analysis_sim_run)
-  add_test(NAME analysis.cli_sim_output COMMAND $<TARGET_FILE:vdwgran> analyze ${SIM_RUN} --frames 0:-1)
-  set_tests_properties(analysis.cli_sim_output PROPERTIES LABELS unit
-                       FIXTURES_REQUIRED analysis_sim_run)
-endif()
+set(SIM_RUN ${CMAKE_CURRENT_BINARY_DIR}/sim_run)
+add_test(NAME analysis.sim_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${SIM_RUN})
+set_tests_properties(analysis.sim_clean PROPERTIES LABELS unit FIXTURES_SETUP analysis_sim_clean)
+add_test(NAME analysis.sim_run
+         COMMAND $<TARGET_FILE:vdwgran> run ${CMAKE_SOURCE_DIR}/sim/scenes/demo.toml -o ${SIM_RUN}
+                 --set run.steps=2000 --set run.snapshot_every=1000 --threads 1)
+set_tests_properties(analysis.sim_run PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED analysis_sim_clean FIXTURES_SETUP analysis_sim_run)
+add_test(NAME analysis.cli_sim_output COMMAND $<TARGET_FILE:vdwgran> analyze ${SIM_RUN} --frames 0:-1)
+set_tests_properties(analysis.cli_sim_output PROPERTIES LABELS unit
+                     FIXTURES_REQUIRED analysis_sim_run)
 # Reads analysis.h5 back to check each frame metric's dataset.
 target_link_libraries(test_analysis_h5md_io PRIVATE vdwgran_h5)
