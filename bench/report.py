@@ -76,14 +76,14 @@ def main():
         if at_once and median([r["core_ratio"] for r in at_once]) > 1.1:
             uneven.append(f"{LABEL[name]} ({median([r['core_ratio'] for r in at_once]):.2f}x)")
         print(f"{LABEL[name]:26s} {pick('N'):6.0f} {ns1:9.1f} {ns2:9.1f} {speedup:5.2f} "
-              f"{TARGET.get(name, float('nan')):7.1f} {peer[name]['lammps_ns'] if name in peer else float('nan'):5.1f} {ns1 / ns2:9.2f} {ceiling:8.2f} "
+              f"{TARGET.get(name, float('nan')):7.1f} {format(peer[name]['lammps_ns'], '5.1f') if name in peer else '    -'} {ns1 / ns2:9.2f} {ceiling:8.2f} "
               f"{pick('rebuilds_per_1000_steps'):10.2f} {100 * pick('share_pairs'):5.0f}% "
               f"{100 * pick('share_particles'):8.0f}% {100 * pick('share_neighbours'):4.0f}% "
               f"{100 * pick('share_other'):4.0f}% {balance:10.2f}")
     print(f"(medians of {reps} repetitions in random order; output: none on steps that write nothing;"
           f" 2t x: 1 and 2 threads alternated every 100 steps in one run; (medians): ns/ps 1t over 2t;"
           f" 2 runs x: two 1-thread runs at once, the machine's limit for 2t x; shares of one thread's time:"
-          f" pairs = the pair loop, particles = incidence sums, wall forces, kicks and drift,"
+          f" pairs = the pair loop, particles = the force sums per particle, wall forces, kicks and drift,"
           f" nbr = neighbour rebuilds, other = wall positions and books)")
     print("peer: " + ("; ".join(f"{LABEL.get(n, n)} {r['lammps_ns']:.1f} ns (vdwgran {r['vdwgran_ns']:.1f},"
                                    f" {r['ratio']:.2f}x, make bench-peer {r['measured'][:10]})"
