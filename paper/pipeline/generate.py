@@ -5,7 +5,10 @@ Per state point (hash H) the chain is
     DATA/runs/H/done.json       the simulation (vdwgran run), rerun only when missing or RERUN
     DATA/runs/H/summary.json    the analysis: older than done.json or analyze.args.json -> rerun
     DATA/results/FIG/H.json     the committed result; made only when missing, made with other
-                                analysis options, lacking per-particle data it needs, or RERUN
+                                analysis options, lacking per-particle data it needs, or RERUN;
+                                adopted, without a run, from a fresh DATA/results/OTHER/H.json
+                                of another figure that shares the state point (a fresh clone
+                                has the committed results but not the runs)
 
 and per figure (variant) the plot, which depends on what the plot script reads: the script, its
 sweep.toml, the shared figlib.py, the paper's numbers (paper_values.toml), a content stamp
@@ -32,6 +35,14 @@ def result_is_fresh(path, point):
             and (not point["particles"] or "particles" in r))
 
 
+def shared_result(data_dir, point, own):
+    """Another figure's fresh committed result for the same state point, or None."""
+    for path in sorted((Path(data_dir) / "results").glob(f"*/{point['hash']}.json")):
+        if path != own and result_is_fresh(path, point):
+            return path
+    return None
+
+
 def run_is_done(data_dir, h):
     run = Path(data_dir) / "runs" / h
     return (run / "done.json").exists() and (run / "traj.h5").exists()
@@ -46,7 +57,7 @@ def generate(args):
              f"{' HSHIFT=' + repr(args.hshift) if args.hshift else ''}. Do not edit.",
              f"PIPELINE := {args.pipeline_command}",
              ".PHONY: all FORCE", "FORCE:", ""]
-    targets, runs_needed, run_points = [], [], {}
+    targets, runs_needed, run_points, adopted = [], [], {}, []
     for figure in figures:
         variants = sweep.expand(args.paper, figure, args.scale, args.vdwgran, args.hshift)
         fig_dir = Path(args.paper) / figure
@@ -63,6 +74,11 @@ def generate(args):
                              f"{p['steps']} steps)")
                 if result_is_fresh(rfile, p) and not args.rerun:
                     lines += [f"{rfile}:", ""]
+                    continue
+                shared = None if args.rerun else shared_result(data, p, rfile)
+                if shared:
+                    adopted.append(p["hash"])
+                    lines += [f"{rfile}: {shared}", f"\t@$(PIPELINE) adopt {pfile} {shared}", ""]
                     continue
                 runs_needed.append(p["hash"])
                 summary = data / "runs" / p["hash"] / "summary.json"
@@ -96,8 +112,8 @@ def generate(args):
                   f"\t@$(PIPELINE) analyze {pfile}", ""]
     lines.insert(4, f"all: {' '.join(targets)}")
     write_if_changed(args.output, "\n".join(lines) + "\n")
-    stale = list(dict.fromkeys(runs_needed))
-    to_run = [h for h in stale if args.rerun or not run_is_done(data, h)]
+    stale = list(dict.fromkeys(runs_needed + adopted))
+    to_run = [h for h in dict.fromkeys(runs_needed) if args.rerun or not run_is_done(data, h)]
     print(f"pipeline: {' '.join(figures)} at SCALE={args.scale}: {len(run_points)} state "
           f"points, {len(stale)} results to make, {len(to_run)} simulations to run"
           f"{' (RERUN)' if args.rerun else ''}")

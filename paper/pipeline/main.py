@@ -37,6 +37,9 @@ def parser():
     r.add_argument("--force", action="store_true", help="even if another make just did")
     for name, text in [("analyze", "analyse it"), ("collect", "write its committed result")]:
         sub.add_parser(name, help=text).add_argument("point")
+    ad = sub.add_parser("adopt", help="its result from another figure's, same run")
+    ad.add_argument("point")
+    ad.add_argument("source")
     sub.add_parser("plot", help="draw a figure from its spec").add_argument("spec")
     c = sub.add_parser("check", help="rerun the smoke points, compare with the references")
     c.add_argument("--jobs", type=int, default=2)
@@ -72,6 +75,8 @@ def main():
             steps.analyze(read_json(a.point), a.data, a.vdwgran)
         elif a.command == "collect":
             steps.collect(read_json(a.point), a.data)
+        elif a.command == "adopt":
+            steps.adopt(read_json(a.point), a.source, a.data)
         elif a.command == "plot":
             steps.plot(a.spec, a.data)
         elif a.command == "check":

@@ -214,6 +214,21 @@ def collect(point, data_dir):
     print(f"result   {out} ({summary['phase']})", flush=True)
 
 
+def adopt(point, source, data_dir):
+    """DATA/results/FIG/H.json from another figure's result for the same run (same scene hash,
+    same analysis): its run and summary under this figure's state and sets."""
+    shared = read_json(source)
+    result = {key: shared[key] for key in ("schema", "analyze_args", "run", "summary")}
+    result.update({"figure": point["figure"], "scale": point["scale"],
+                   "scene_hash": point["hash"], "state": point["state"], "sets": point["sets"],
+                   "adopted_from": f"results/{Path(source).parent.name}/{Path(source).name}"})
+    if point["particles"]:
+        result["particles"] = shared["particles"]
+    out = Path(data_dir) / "results" / point["figure"] / f"{point['hash']}.json"
+    write_atomic(out, json.dumps(result, sort_keys=True, separators=(",", ":")) + "\n")
+    print(f"result   {out} ({result['summary']['phase']}, from {source})", flush=True)
+
+
 def plot(spec_path, data_dir):
     """Draw one figure from its committed results, then write its provenance (FIG.prov.json)."""
     spec = read_json(spec_path)

@@ -15,7 +15,8 @@ set(PIPELINE_CASES
     search_listed_points
     committed_results_current
     timestep_keeps_durations
-    growth_from_given_states)
+    growth_from_given_states
+    shared_results_adopted)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

@@ -367,6 +367,34 @@ def growth_from_given_states(p):
         fail("a template naming no file was not refused by name")
 
 
+def shared_results_adopted(p):
+    """A fresh clone has the committed results but not the runs: a figure that shares state
+    points with another's committed results adopts them without a run (Fig. 6's eps = 0.9
+    points at A = 0.40 and 0.50 d are Fig. 3's), under its own figure and state."""
+    p.make(FIGURE)
+    shutil.rmtree(p.data / "runs")
+    n = len(p.events())
+    out = p.make("fig6")
+    if "4 results to make, 2 simulations to run" not in out:
+        fail("fig6 did not plan 2 runs and 2 adopted results")
+    expect_equal("events of fig6", p.kinds(n), {"run": 2, "analyze": 2, "plot": 1})
+    adopted = 0
+    for r in sorted((p.data / "results" / "fig6").glob("*.json")):
+        res = json.loads(r.read_text())
+        expect_equal(f"{r.name}: figure", res["figure"], "fig6")
+        if "contact.restitution" not in res["state"]:
+            fail(f"{r.name}: the state {res['state']} lacks fig6's axis")
+        if "adopted_from" in res:
+            adopted += 1
+            own = json.loads((p.data / "results" / FIGURE / r.name).read_text())
+            expect_equal(f"{r.name}: summary", res["summary"], own["summary"])
+            expect_equal(f"{r.name}: run", res["run"], own["run"])
+    expect_equal("adopted results", adopted, 2)
+    out = p.make("fig6")
+    if "0 results to make, 0 simulations to run" not in out:
+        fail("a second make of fig6 found results to make")
+
+
 def committed_results_current(p):
     """The committed results are those of today's sweeps: a change to the paper's scene, to a
     figure's [fixed] values or to a scale that moved a committed state point's hash would make
@@ -397,7 +425,8 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, committed_results_current,
-                                 timestep_keeps_durations, growth_from_given_states)}
+                                 timestep_keeps_durations, growth_from_given_states,
+                                 shared_results_adopted)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
                     "committed_results_current", "timestep_keeps_durations",
