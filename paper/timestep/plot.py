@@ -3,6 +3,7 @@ from the gas. Top: the plug's crystalline fraction over time. Bottom: per observ
 ensemble mean of each dt with its standard error (sd / sqrt(n)), and z, the difference of each
 dt's mean from that of the reference step (sweep.toml [plot]) over its standard error (|z| < 2:
 the two steps are not told apart by these ensembles)."""
+import itertools
 import math
 import textwrap
 
@@ -25,6 +26,25 @@ OBSERVABLES = [  # (label, value of a run or None)
     ("largest solid\ncluster / N (last 5 s)", lambda s: s["largest_solid_cluster_fraction"]),
     ("crystal's mean Z\n(last 5 s)", lambda s: s.get("mean_Z_crystalline")),
 ]
+
+
+def rank_test(a, b):
+    """Two-sided exact Mann-Whitney test of two small samples: the probability, over every
+    split of the pooled values into groups of len(a) and len(b), of a U at least as far from
+    its mean as the observed one. None (no nucleus in the run) ranks after every time."""
+    a = [math.inf if v is None else v for v in a]
+    b = [math.inf if v is None else v for v in b]
+
+    def u(x, y):
+        return sum((xi > yi) + 0.5 * (xi == yi) for xi in x for yi in y)
+
+    pooled, centre = a + b, len(a) * len(b) / 2
+    observed = abs(u(a, b) - centre)
+    splits = list(itertools.combinations(range(len(pooled)), len(a)))
+    extreme = sum(abs(u([pooled[i] for i in s], [pooled[i] for i in range(len(pooled))
+                                                  if i not in s]) - centre) >= observed - 1e-12
+                  for s in splits)
+    return extreme / len(splits)
 
 
 def ensemble(values):
@@ -80,9 +100,15 @@ for k, (label, value) in enumerate(OBSERVABLES):
             continue
         z = (st["mean"] - ref["mean"]) / math.hypot(ref["se"], st["se"])
         ax.text(i, ax.get_ylim()[0], f"z={z:+.1f}", ha="center", va="bottom", fontsize=6.5)
+        ranks = ""
+        if k == 0:  # nucleation: a waiting time, spread as much as its mean; ranks, not z
+            p_rank = rank_test([value(p.summary) for p in points if p["run.dt"] == dt],
+                               [value(p.summary) for p in points if p["run.dt"] == reference])
+            ranks = f", rank test p = {p_rank:.2g}"
+            ax.text(i, ax.get_ylim()[1], f"p={p_rank:.2f}", ha="center", va="top", fontsize=6.5)
         lines.append(f"{label.replace(chr(10), ' ')}: dt = {reference:g} s {ref['mean']:.3g} "
                      f"+- {ref['se']:.2g} (n = {ref['n']}), dt = {dt:g} s {st['mean']:.3g} +- "
-                     f"{st['se']:.2g} (n = {st['n']}), z = {z:+.1f}")
+                     f"{st['se']:.2g} (n = {st['n']}), z = {z:+.1f}{ranks}")
     missing = sum(st["missing"] if st else len([p for p in points if p["run.dt"] == dt])
                   for dt, st in stats.items())
     if missing:
