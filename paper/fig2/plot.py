@@ -1,7 +1,9 @@
 """Fig. 2: the phase of every state point in the phi-A plane (our labels, analysis/phase.cpp),
-the paths of Figs. 3 and 4 (gray lines), and the paper's RCP-G/PC-G boundary at eps = 0.9
-from its Fig. 6 fit (dashed)."""
+shaded as regions (each run's phase over A up to the midpoints with its neighbours in its phi
+column, the paper's coloured regions), the paths of Figs. 3 and 4 (gray lines), and the paper's
+RCP-G/PC-G boundary at eps = 0.9 from its Fig. 6 fit (dashed)."""
 import matplotlib.pyplot as plt
+from matplotlib.patches import Rectangle
 
 import figlib
 
@@ -9,6 +11,19 @@ spec, sweep, points = figlib.load()
 fig, ax = plt.subplots(figsize=(5.0, 4.0))
 for phi in (0.20, 0.23):
     ax.axvline(phi, color="0.85", lw=3, zorder=0)
+phis = sorted({p["particles.filling_fraction"] for p in points})
+half_width = 0.4 * min((b - a for a, b in zip(phis, phis[1:])), default=0.05)
+for phi in phis:
+    column = sorted((p for p in points if p["particles.filling_fraction"] == phi),
+                    key=lambda p: p["drive.amplitude_d"])
+    amps = [p["drive.amplitude_d"] for p in column]
+    edges = ([max(0.0, amps[0] - 0.5 * (amps[1] - amps[0]) if len(amps) > 1 else amps[0] - 0.05)]
+             + [0.5 * (a + b) for a, b in zip(amps, amps[1:])]
+             + [amps[-1] + 0.5 * (amps[-1] - amps[-2]) if len(amps) > 1 else amps[0] + 0.05])
+    for p, lo, hi in zip(column, edges, edges[1:]):
+        colour = figlib.PHASE_STYLE.get(p.phase, ("k", "x"))[0]
+        ax.add_patch(Rectangle((phi - half_width, lo), 2 * half_width, hi - lo, color=colour,
+                               alpha=0.25, lw=0, zorder=0.5))
 for p in points:
     c, m = figlib.PHASE_STYLE.get(p.phase, ("k", "x"))
     ax.plot(p["particles.filling_fraction"], p["drive.amplitude_d"], marker=m, color=c, ms=7,
@@ -18,6 +33,7 @@ a_star = fit["c1"] * (1 - 0.9 ** 2) ** fit["c2"]
 ax.axhline(a_star, color="k", ls="--", lw=0.8)
 ax.text(ax.get_xlim()[0], a_star, f" paper A* = {a_star:.2f}d (Fig. 6 fit, eps = 0.9)",
         va="bottom", fontsize=7)
+ax.set_ylim(bottom=0)
 ax.set(xlabel=r"$\bar\phi$", ylabel="A / d", title=sweep["title"].split(": ", 1)[-1])
 figlib.phase_legend(ax, phases=sorted({p.phase for p in points}, key=figlib.PHASES.index),
                     loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
