@@ -22,6 +22,10 @@ for phi in phis:
         column = [p for p in points if p["contact.restitution"] == eps
                   and p["particles.filling_fraction"] == phi]
         b = figlib.boundary(column, "drive.amplitude_d", {"cluster", "RCP-gas"}, {"PC-gas"})
+        print(f"phi = {phi:g}, eps = {eps:g}: "
+              + ", ".join(f"{q['drive.amplitude_d']:g} d {q.phase}"
+                          for q in sorted(column, key=lambda q: q["drive.amplitude_d"]))
+              + (f"; A* = {b[0]:.4g} +- {b[1]:.2g} d" if b else "; no RCP-gas/PC-gas boundary"))
         if b:
             stars.append((eps, *b))
             ax.errorbar(eps, b[0], yerr=b[1], color="k", marker="*", ms=11, capsize=2)
@@ -31,6 +35,8 @@ ax.plot(e, fit["c1"] * (1 - e ** 2) ** fit["c2"], "k--", lw=0.9,
 if len(stars) >= 2:
     s = np.array(stars)
     c2, logc1 = np.polyfit(np.log(1 - s[:, 0] ** 2), np.log(s[:, 1]), 1)
+    print(f"fit A*/d = c1 (1 - eps^2)^c2 over {len(s)} eps: c1 = {np.exp(logc1):.3g}, "
+          f"c2 = {c2:.3g} (paper: {fit['c1']}, {fit['c2']})")
     ax.plot(e, np.exp(logc1) * (1 - e ** 2) ** c2, "k-", lw=0.9,
             label=f"ours: $c_1 = {np.exp(logc1):.2f}, c_2 = {c2:.2f}$")
 else:

@@ -21,6 +21,10 @@ for h in hs:
     column = [p for p in points if p["vdw.hamaker"] == h]
     lo = figlib.boundary(column, "drive.amplitude_d", {"cluster", "RCP-gas"}, {"PC-gas"})
     hi = figlib.boundary(column, "drive.amplitude_d", {"PC-gas"}, {"homogeneous-gas", "liquid"})
+    print(f"H = {h:g} J: " + ", ".join(f"{q['drive.amplitude_d']:g} d {q.phase}" for q in
+                                      sorted(column, key=lambda q: q["drive.amplitude_d"]))
+          + f"; RCP-G/PC-G {'%.4g +- %.2g d' % lo if lo else 'none'}"
+          + f"; PC-G/homogeneous {'%.4g +- %.2g d' % hi if hi else 'none'}")
     if lo:
         lower.append((h / zj, *lo))
     if hi:
@@ -36,6 +40,7 @@ for data, style, name in [(lower, dict(color="k", marker="s"), "RCP-G / PC-G"),
     ax.errorbar(d[:, 0], d[:, 1], yerr=d[:, 2], ls="", ms=7, capsize=2, label=name, **style)
     if len(d) >= 2:
         p_exp, logc = np.polyfit(np.log(d[:, 0]), np.log(d[:, 1]), 1)
+        print(f"fit {name}: A/d = {np.exp(logc):.3g} (H/zJ)^{p_exp:.3g} over {len(d)} H")
         ax.plot(hgrid, np.exp(logc) * hgrid ** p_exp, color=style["color"], lw=0.9,
                 label=f"fit {np.exp(logc):.2f} (H/zJ)$^{{{p_exp:.2f}}}$")
 if not lower and not upper:
