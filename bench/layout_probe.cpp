@@ -51,6 +51,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <functional>
+#include <variant>
 #include <string>
 #include <vector>
 
@@ -130,7 +131,7 @@ Frozen freeze(const Simulation& sim, bool predictor_is_velocity, double t) {
   for (auto* v : {&f.nx, &f.ny, &f.nz, &f.nvx, &f.nvy, &f.nvz, &f.npvx, &f.npvy, &f.npvz})
     v->assign(n + 1, 0.0);
   f.wall_touching = s.wall_touching;
-  f.vdw = dv.vdw_shifted, f.contact = dv.contact, f.wall = dv.wall;
+  f.vdw = std::get<VdwShifted>(dv.vdw), f.contact = dv.contact, f.wall = dv.wall;
   f.w = Drive(sc).at(t);
   f.d = dv.diameter, f.reach2 = dv.reach * dv.reach, f.lx = dv.box[0], f.ly = dv.box[1];
   f.gap = kSeparationGap_d * dv.diameter, f.weight = dv.mass * sc.gravity;
@@ -140,7 +141,7 @@ Frozen freeze(const Simulation& sim, bool predictor_is_velocity, double t) {
 
 // ---------------------------------------------------------------------------------------
 // What every variant does per particle after its pair forces, copied from
-// Simulation::evaluate_with: walls (Eq. 5), their contact states, gravity.
+// particle_pass in simulation.cpp: walls (Eq. 5, wall_force and next_wall_states), gravity.
 [[gnu::always_inline]] inline void walls_and_store(Frozen& a, std::size_t i, double fx, double fy,
                                                    double fz, Sums& sums) {
   const double zi = a.z[i], vzi = a.pvz[i];
@@ -1157,7 +1158,7 @@ int main(int argc, char** argv) {
   }
   omp_set_num_threads(1);
   const Scene scene = bench::coexistence();
-  if (scene.vdw_model != VdwModel::shifted) {
+  if (scene.vdw_model != vdw_model_of<VdwShifted>()) {
     std::fprintf(stderr,
                  "layout_probe: the coexistence scene is expected to use the shifted vdW law\n");
     return 2;

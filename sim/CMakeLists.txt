@@ -5,6 +5,7 @@ add_library(vdwgran_sim STATIC
   neighbour.cpp
   parallel.cpp
   simulation.cpp
+  schedule.cpp
   files.cpp
   checkpoint.cpp
   guards.cpp

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include "sim/error.hpp"
 
@@ -109,18 +110,13 @@ Derived derive(const Scene& s) {
       break;
     }
   }
-  d.hamaker_shift = s.vdw_model == VdwModel::shifted ? d.shift_scale * s.hamaker : 0.0;
+  d.hamaker_shift = s.vdw_model == vdw_model_of<VdwShifted>() ? d.shift_scale * s.hamaker : 0.0;
 
   d.contact = {s.stiffness, d.gamma_pair};
   d.wall = {s.stiffness, d.gamma_wall, 0.5 * s.diameter};
-  d.vdw_shifted = {d.shift_scale * s.hamaker * s.diameter / 24.0, s.diameter / s.shift_c, d.cutoff};
-  d.vdw_hamaker = {s.hamaker * s.diameter / 24.0, s.saturation, d.cutoff};
-
-  switch (s.vdw_model) {
-    case VdwModel::shifted: d.well_depth = -d.vdw_shifted.eval(0.0).energy; break;
-    case VdwModel::hamaker: d.well_depth = -d.vdw_hamaker.eval(0.0).energy; break;
-    case VdwModel::off: d.well_depth = 0.0; break;
-  }
+  d.vdw = make_vdw_law(s.vdw_model, {s.hamaker, d.shift_scale * s.hamaker, s.diameter, s.shift_c, s.saturation, d.cutoff});
+  // 0.0 - U(0) rather than -U(0): +0.0 for a law without a well.
+  d.well_depth = std::visit([](const auto& law) { return 0.0 - law.eval(0.0).energy; }, d.vdw);
   // A pair arriving at relative speed v gains the well depth W before contact and keeps eps^2
   // of its kinetic energy; it cannot climb back out when eps^2 (m_eff v^2/2 + W) < W.
   double eps = s.restitution;

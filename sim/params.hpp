@@ -32,8 +32,7 @@ struct Derived {
 
   ContactLaw contact;
   WallLaw wall;
-  VdwShifted vdw_shifted;
-  VdwHamaker vdw_hamaker;
+  VdwLaw vdw;  // the scene's van der Waals law
 
   // Name, value, unit: the quantities written to /parameters/derived and printed by `info`.
   std::vector<std::pair<std::string, double>> table() const;

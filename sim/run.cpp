@@ -98,7 +98,7 @@ std::vector<std::string> accuracy_warnings(const Scene& scene, const Derived& dv
     out.push_back("run.dt = " + g(scene.dt) + " s resolves a pair contact (t_c = " + g(dv.contact_time_pair) +
                   " s) in only " + g(per_contact) +
                   " steps; below 50 the restitution is off by more than ~1e-3 (docs/MODEL.md, \"Time integration\")");
-  if (scene.vdw_model == VdwModel::hamaker) {
+  if (scene.vdw_model == vdw_model_of<VdwHamaker>()) {
     // A pair falling into the Hamaker well from the cutoff crosses the saturated core h0 at
     // v = sqrt(2 W / m_eff); the force jumps there and at contact, so dt must resolve h0 / v.
     const double v = std::sqrt(2.0 * dv.well_depth / dv.m_eff_pair);

@@ -51,8 +51,7 @@ const KeySpec kKeys[] = {
     {"contact", "stiffness", "number", "N/m", 0, kInf, false, false, "", "k of Eqs. (2) and (5), pairs and walls"},
     {"contact", "restitution", "number", "-", 0, 1, false, true, "",
      "eps, pairs and walls; gives gamma_pp (m_eff = m/2) and gamma_pw (m_eff = m)"},
-    {"vdw", "model", "string", "-", -kInf, kInf, false, false, "\"shifted\" | \"hamaker\" | \"off\"",
-     "van der Waals law: Eq. (4), Eq. (3), none"},
+    {"vdw", "model", "string", "-", -kInf, kInf, false, false, "", "van der Waals law: "},  // + VdwLaw's
     {"vdw", "hamaker", "number", "J", 0, 1e-15, true, true, "", "Hamaker constant H"},
     {"vdw", "cutoff_d", "number", "d", 0, 1, false, true, "", "no vdW force beyond the gap h_c = cutoff_d d"},
     {"vdw", "saturation", "number", "m", 0, kInf, false, false, "< vdw.cutoff_d * particles.diameter",
@@ -374,12 +373,7 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 const char* to_string(VdwModel m) {
-  switch (m) {
-    case VdwModel::shifted: return "shifted";
-    case VdwModel::hamaker: return "hamaker";
-    case VdwModel::off: return "off";
-  }
-  return "?";
+  return std::size_t(m) < kVdwModels ? kVdwTexts[std::size_t(m)].name : "?";
 }
 const char* to_string(ShiftScaleMode m) {
   switch (m) {
@@ -503,8 +497,10 @@ Scene parse_scene_text(const std::string& text, const std::string& source,
   s.restitution = r.number("contact", "restitution", s.restitution);
   check("contact.restitution", s.restitution, bounds("contact.restitution"));
 
-  std::string model = r.text("vdw", "model", "shifted", {"shifted", "hamaker", "off"});
-  s.vdw_model = model == "shifted" ? VdwModel::shifted : model == "hamaker" ? VdwModel::hamaker : VdwModel::off;
+  std::vector<std::string> models;
+  for (const VdwText& law : kVdwTexts) models.push_back(law.name);
+  const std::string model = r.text("vdw", "model", models.front(), models);
+  s.vdw_model = VdwModel(std::find(models.begin(), models.end(), model) - models.begin());
   s.hamaker = r.number("vdw", "hamaker", s.hamaker);
   check("vdw.hamaker", s.hamaker, bounds("vdw.hamaker"), " J");
   s.cutoff_d = r.number("vdw", "cutoff_d", s.cutoff_d);
@@ -762,6 +758,15 @@ const std::vector<SceneKey>& scene_keys() {
       key.allowed = Range{k.lo, k.hi, k.lo_closed, k.hi_closed}.describe();
       if (*k.more) key.allowed += (key.allowed.empty() ? "" : "; ") + std::string(k.more);
       key.meaning = k.meaning;
+      if (key.name == "vdw.model") {  // the choices, from the list of laws (pair_laws.hpp)
+        std::string names, meanings;
+        for (const VdwText& law : kVdwTexts) {
+          names += (names.empty() ? "\"" : " | \"") + std::string(law.name) + "\"";
+          meanings += (meanings.empty() ? "" : ", ") + std::string(law.meaning);
+        }
+        key.allowed = names;
+        key.meaning += meanings;
+      }
       key.lo = k.lo, key.hi = k.hi, key.lo_closed = k.lo_closed, key.hi_closed = k.hi_closed;
       out.push_back(key);
     }

@@ -2,6 +2,7 @@
 // Lengths with the suffix _d are in units of the particle diameter; everything else is SI.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -9,7 +10,8 @@
 
 namespace vdwgran {
 
-enum class VdwModel { shifted, hamaker, off };
+// The index of the scene's van der Waals law in VdwLaw (pair_laws.hpp, where the laws are listed).
+enum class VdwModel : std::size_t;
 enum class ShiftScaleMode { number, energy, paper_printed };
 // H_shift / H as printed in the paper, taken by vdw.shift_scale = "paper-printed".
 inline constexpr double kPaperPrintedShiftScale = 3.125e9;
@@ -38,7 +40,7 @@ struct Scene {
   double restitution = 0.9;
 
   // [vdw]
-  VdwModel vdw_model = VdwModel::shifted;
+  VdwModel vdw_model{};  // the first law of VdwLaw, the shifted one
   double hamaker = 8.0e-20;  // J
   double cutoff_d = 0.25;
   double saturation = 1e-9;  // m

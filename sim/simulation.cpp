@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#include <variant>
 
 #include "sim/cpu.hpp"
 #include "sim/error.hpp"
@@ -42,23 +43,6 @@ void set_pair_kernel(PairKernel kernel) {
     throw std::invalid_argument("set_pair_kernel: this CPU has no AVX-512 (F, DQ, VL, BW)");
   chosen_kernel() = kernel;
 }
-
-namespace {
-
-// Adds the seconds since the last call to one of the step's timers.
-class PhaseClock {
- public:
-  void lap(double& into) {
-    auto now = std::chrono::steady_clock::now();
-    into += std::chrono::duration<double>(now - last_).count();
-    last_ = now;
-  }
-
- private:
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
-}  // namespace
 
 Simulation::Simulation(const Scene& scene)
     : scene_(scene),
@@ -263,9 +247,6 @@ void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t 
   if constexpr (kEnergy) sums.contact_energy = contact_energy, sums.vdw_energy = vdw_energy;
 }
 
-// The particle pass adds the pair losses of this many rows at a time.
-constexpr std::size_t kTermRun = 8;
-
 template <class Vdw, bool kEnergy>
 using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&);
 
@@ -282,323 +263,191 @@ PairLoop<Vdw, kEnergy> vector_pair_loop() {
   return pair_loop<Vdw, kEnergy, Lanes2>;
 }
 
+// The forms of the pair loop an evaluation may run, and how each block picks one: the faster.
+// With AVX2 or AVX-512 that is the vector form on every bench scene. With SSE2 only, the
+// scalar form wins where the branches predict (a dilute gas), so each form is timed on one
+// evaluation soon after a neighbour rebuild (the second and third: `trial` 1 and 2), and the
+// faster runs until the next rebuild; with wider vectors such a trial would only add the risk
+// that a timing disturbed by the machine (an interrupt) picks the slower scalar form for a
+// plug until the next rebuild. The forms give the same bits, so the choice, timing noise and
+// all, changes only the speed.
+template <class Vdw, bool kEnergy>
+struct PairForms {
+  PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, double>;
+  PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
+  PairKernel forced = pair_kernel();
+  bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
+  long trial;  // the evaluations since the last neighbour build, when timed; else 0
+};
+
+// The pair pass of block b: the pair loop over the block's groups of the transposed list, in
+// the form the block picks (its trial record in scalar_seconds and vector); with energies,
+// then all the block's pair terms in entry order (they come before the walls' in its sums;
+// without, the particle pass adds the losses as it goes).
+template <class Vdw, bool kEnergy>
+Simulation::BlockSums pair_pass(const ForceInputs<Vdw>& in, std::size_t b, std::size_t groups,
+                                const PairForms<Vdw, kEnergy>& forms, double& scalar_seconds, std::uint8_t& vector) {
+  Simulation::BlockSums sums;
+  const std::size_t g0 = b * NeighbourList::kGroupsPerBlock, g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
+  const long trial = forms.trial;
+  const bool use_vector = forms.timed ? (trial == 1 ? false : trial == 2 ? true : vector != 0)
+                                      : forms.forced != PairKernel::scalar;
+  const bool timing = trial == 1 || trial == 2;
+  const auto started = timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  (use_vector ? forms.vector : forms.scalar)(in, g0, g1, sums);
+  if (timing) {
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (trial == 1) scalar_seconds = took;
+    else vector = took < scalar_seconds;
+  }
+  if constexpr (kEnergy)
+    ordered_pair_terms<Vdw, kEnergy>(in, in.first[b * kSumBlock], in.first[std::min(in.n, (b + 1) * kSumBlock)], sums);
+  return sums;
+}
+
+// The particle pass adds the pair losses of this many rows at a time.
+constexpr std::size_t kTermRun = 8;
+
+// The particle pass over slots [begin, end) of one block, into its `sums`: each particle's
+// force is its own entries' (summed by the pair loop) minus the slots naming it, plus its walls
+// and its weight; without energies, the block's pair losses are added up in entry order on
+// the way. kGroup: the list's grouping of the slots naming a particle (1, 2 or 4).
+template <class Vdw, bool kEnergy, std::size_t kGroup>
+void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t end, Simulation::BlockSums& block_sums) {
+  const ForceInputs<Vdw> a = in;  // local copies: the byte stores below cannot alias them
+  Simulation::BlockSums sums = block_sums;
+  std::size_t next_term = a.first[begin];  // of the pair losses in entry order (without energies)
+  for (std::size_t i = begin; i < end; ++i) {
+    // The pair losses of the rows so far, every kTermRun particles (a chain of additions in
+    // entry order, which the work on the particles overlaps).
+    if (!kEnergy && ((i - begin) % kTermRun == 0 || i + 1 == end)) {
+      const std::size_t upto = a.first[i + 1 == end ? end : i];
+      double loss = sums.pair_loss;
+      for (; next_term < upto; ++next_term) loss += a.loss[a.entry_slot[next_term]];
+      sums.pair_loss = loss;
+    }
+    // i's own entries, summed by the pair loop, then minus the slots naming i, in entry
+    // order, in groups of kGroup; the padding names the padding slot, whose force is +0.0,
+    // and x - (+0.0) is x for every x: the bits of the plain sum, no branch.
+    double fx = a.fx[i], fy = a.fy[i], fz = a.fz[i];
+    for (std::size_t r0 = a.named_first[i]; r0 < a.named_first[i + 1]; r0 += kGroup)
+      for (std::size_t r = r0; r < r0 + kGroup; ++r) {
+        const std::uint32_t k = a.named[r];
+        fx -= a.px[k], fy -= a.py[k], fz -= a.pz[k];
+      }
+    std::uint8_t touching = 0;
+    const double f_wall = wall_force<kEnergy>(a.wall, a.w, a.z[i], a.pvz[i], sums, touching);
+    const std::uint8_t was = a.wall_touching[i];
+    if ((touching | was) != 0)
+      a.wall_touching[i] = next_wall_states(was, touching, a.z[i], a.w, a.wall.radius, a.gap, sums.new_wall_contacts);
+    fz += f_wall - a.weight;
+    a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
+  }
+  block_sums = sums;
+}
+
+template <class Vdw, bool kEnergy>
+using ParticlePass = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&);
+
+template <class Vdw, bool kEnergy>
+ParticlePass<Vdw, kEnergy> particle_pass_for(std::size_t group) {
+  return group == 1   ? particle_pass<Vdw, kEnergy, 1>
+         : group == 2 ? particle_pass<Vdw, kEnergy, 2>
+                      : particle_pass<Vdw, kEnergy, 4>;
+}
+
 }  // namespace
 
 void Simulation::evaluate(Pass pass, bool with_energy) {
-  switch (scene_.vdw_model) {
-    case VdwModel::shifted:
-      with_energy ? evaluate_with<VdwShifted, true>(derived_.vdw_shifted, pass)
-                  : evaluate_with<VdwShifted, false>(derived_.vdw_shifted, pass);
-      break;
-    case VdwModel::hamaker:
-      with_energy ? evaluate_with<VdwHamaker, true>(derived_.vdw_hamaker, pass)
-                  : evaluate_with<VdwHamaker, false>(derived_.vdw_hamaker, pass);
-      break;
-    case VdwModel::off:
-      with_energy ? evaluate_with<VdwOff, true>(VdwOff{}, pass)
-                  : evaluate_with<VdwOff, false>(VdwOff{}, pass);
-      break;
-  }
+  std::visit(
+      [&](const auto& vdw) {
+        using Vdw = std::decay_t<decltype(vdw)>;
+        with_energy ? evaluate_with<Vdw, true>(vdw, pass) : evaluate_with<Vdw, false>(vdw, pass);
+      },
+      derived_.vdw);
   close_books(pass);
   energies_current_ = with_energy;
   next_.ready = true;
 }
 
-// The runs of blocks of a force evaluation on `chunks` threads, which of their blocks wait,
-// and which thread takes each waiting block (see evaluate_with). Each thread takes a run of
-// blocks of about equal estimated cost (7 units per listed pair, 6 per particle: their costs
-// in the two passes on the bench scenes) rather than of equal count (a plug, or the denser
-// gas at the bottom wall, puts more pairs in some blocks), counting the particles of a run's
-// first, waiting, blocks to the thread before. A waiting block is taken by the thread whose
-// pairs it needs last. The shares follow the threads' measured pace: on a shared machine one
-// core can run 1.5x slower than the other for minutes, and the boundary blocks cost more than
-// the estimate (their data cross between the cores); each schedule moves half the way to the
-// split that would have balanced the runs measured since the last. Which thread runs which
-// blocks changes the speed only, never the bits.
-void Simulation::schedule(std::size_t chunks) {
-  const std::size_t n = state_.size(), nblocks = blocks_.size();
-  if (paces_.size() <= chunks) paces_.resize(chunks + 1);
-  std::vector<double>& pace = paces_[chunks];  // kept when the thread count changes and back
-  if (pace.size() != chunks) pace.assign(chunks, 1.0);
-  if (run_times_.size() != chunks) run_times_.assign(chunks, RunTimes{});
-  bool measured = chunks > 1;
-  for (const RunTimes& r : run_times_) measured &= r.busy > 0 && r.cost > 0;
-  if (measured) {
-    double mean = 0;
-    for (const RunTimes& r : run_times_) mean += r.busy / r.cost / double(chunks);
-    for (std::size_t c = 0; c < chunks; ++c)  // within [0.5, 2]: no run is left empty
-      pace[c] = std::clamp(0.5 * pace[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean, 0.5, 2.0);
-  }
-  double inverse_pace = 0;
-  for (const double p : pace) inverse_pace += 1.0 / p;
-  chunk_first_.resize(chunks + 1);
-  const auto cost_below = [&](std::size_t b) {  // of blocks [0, b)
-    const std::size_t end = std::min(n, b * kSumBlock);
-    return 7.0 * double(list_.first(end)) + 6.0 * double(end);
-  };
-  const auto waits = [&](std::size_t b, std::size_t run_first) { return list_.first_owner_block(b) < run_first; };
-  for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
-    std::size_t b = 0;
-    double before = 0;  // the share of the runs before c
-    for (std::size_t c = 0; c <= chunks; ++c) {
-      double share = cost_below(nblocks) * before;
-      if (c < chunks) before += 1.0 / pace[c] / inverse_pace;
-      if (round == 1 && c > 0 && c < chunks)
-        for (std::size_t w = chunk_first_[c]; w < chunk_first_[c + 1] && waits(w, chunk_first_[c]); ++w)
-          share -= 6.0 * double(std::min(n, (w + 1) * kSumBlock) - w * kSumBlock);
-      while (b < nblocks && cost_below(b) < share) ++b;
-      chunk_first_[c] = c == chunks ? nblocks : std::max(b, c > 0 ? chunk_first_[c - 1] : 0);
-    }
-  }
-  waiting_.assign(nblocks, 0);
-  takes_.resize(chunks);
-  for (auto& taken : takes_) taken.clear();
-  for (std::size_t c = 0; c < chunks; ++c)
-    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
-      if (!waits(b, chunk_first_[c])) continue;
-      waiting_[b] = 1;
-      // The run whose needed pairs come last: the largest share of its run done by then.
-      std::size_t taker = c, r = 0;
-      double latest = -1;
-      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b); ++d) {
-        while (*d >= chunk_first_[r + 1]) ++r;
-        const double done = double(*d + 1 - chunk_first_[r]) / double(chunk_first_[r + 1] - chunk_first_[r]);
-        if (done > latest) latest = done, taker = r;
-      }
-      takes_[taker].push_back(std::uint32_t(b));
-    }
-  for (std::size_t c = 0; c < chunks; ++c) {
-    run_times_[c].cost = cost_below(chunk_first_[c + 1]) - cost_below(chunk_first_[c]);
-    run_times_[c].busy = 0;
-  }
-}
-
-// The force evaluation, in two passes over fixed blocks of slots (fused block by block below):
-//   pairs:     the one pair loop (pair_kernel.hpp), over the groups of the block's particles
-//              in the transposed neighbour list: per pair i < j the contact law (h < 0) or the
-//              van der Waals law (h >= 0); the force on i is summed in i's lane (its own
-//              entries, in row order) and stored in the pair's slot; with energies, the block's
-//              pair terms (losses, energies) are then added up in entry order.
-//   particles: each particle subtracts the forces of the slots that name it (in the list's
-//              fixed entry order), adds its walls and gravity, takes its second half kick, and
-//              the next step's first half kick and drift (into next_: the pair loop of other
-//              blocks still reads x and v~); without energies, the block's pair losses are
-//              added up in entry order along the way.
-// The dashpots see the predicted velocities v~ = v(t+dt/2) + dt/2 f(t)/m (see `step`), which
-// step 1 stores (once per particle: a dense plug lists five or more pairs per particle);
-// the initial evaluation uses v(0). Each block writes only its own particles and slots, and
-// the losses, powers and counts are summed per block in slot and entry order: the bits do not
-// depend on the thread count.
-template <class Vdw, bool kEnergy>
-void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
-  const std::size_t n = state_.size(), nblocks = blocks_.size();
-  // One slot more, the padding of the named slots: a force of +0.0, which subtracts nothing.
+// The scratch of an evaluation, per slot of the transposed list, with one slot more: the
+// padding of the named slots, whose force of +0.0 subtracts nothing.
+void Simulation::size_scratch(bool with_energy) {
   const std::size_t slots = list_.slots() + 1;
   for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_, &slot_loss_})
     if (v->size() < slots) v->resize(slots);
-  if (kEnergy)
+  if (with_energy)
     for (auto* v : {&slot_contact_energy_, &slot_vdw_energy_})
       if (v->size() < slots) v->resize(slots);
   for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_}) (*v)[list_.padding_slot()] = 0.0;
   for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx, &next_.pvy, &next_.pvz})
-    v->resize(n);
-  using Inputs = ForceInputs<Vdw>;
-  const Inputs inputs{list_.slot_states(), slot_fx_.data(), slot_fy_.data(), slot_fz_.data(),
-                      slot_loss_.data(), slot_contact_energy_.data(), slot_vdw_energy_.data(),
-                      list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
-                      list_.named_slots(), list_.members(), list_.slot_partners(),
-                      state_.x.data(), state_.y.data(), state_.z.data(),
-                      pass == Pass::step ? pvx_.data() : state_.vx.data(),
-                      pass == Pass::step ? pvy_.data() : state_.vy.data(),
-                      pass == Pass::step ? pvz_.data() : state_.vz.data(),
-                      state_.fx.data(), state_.fy.data(), state_.fz.data(),
-                      state_.wall_touching.data(),
-                      vdw, derived_.contact, derived_.wall, walls_,
-                      derived_.diameter, derived_.reach * derived_.reach,
-                      derived_.box[0], derived_.box[1],
-                      kSeparationGap_d * derived_.diameter,
-                      derived_.mass * scene_.gravity, n};
-  const bool parallel = n >= kParallelMin;
-  // Per block, the faster form. With AVX2 or AVX-512 that is the vector form on every bench
-  // scene. With SSE2 only, the scalar form wins where the branches predict (a dilute gas), so
-  // each form is timed on one evaluation soon after a neighbour rebuild (the second and
-  // third), and the faster runs until the next rebuild; with wider vectors such a trial would
-  // only add the risk of a timing disturbed by the machine (an interrupt) picking the scalar
-  // form, 2-3 times slower in a plug, until the next rebuild. The forms give the same bits,
-  // so the choice, timing noise and all, changes only the speed.
-  const PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, double>;
-  const PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
-  const PairKernel forced = pair_kernel();
-  const bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
-  const long trial = timed ? evaluations_since_build_ : 0;
-  const bool new_list = evaluations_since_build_ == 0;
-  ++evaluations_since_build_;
+    v->resize(state_.size());
+}
+
+// What the force loops read. The dashpots see the predicted velocities v~ (see `step`), which
+// step 1 stores (once per particle: a dense plug lists five or more pairs per particle); the
+// initial evaluation uses v(0).
+template <class Vdw>
+ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
+  State& s = state_;
+  const bool step = pass == Pass::step;
+  return {list_.slot_states(), slot_fx_.data(), slot_fy_.data(), slot_fz_.data(),
+          slot_loss_.data(), slot_contact_energy_.data(), slot_vdw_energy_.data(),
+          list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
+          list_.named_slots(), list_.members(), list_.slot_partners(),
+          s.x.data(), s.y.data(), s.z.data(),
+          step ? pvx_.data() : s.vx.data(), step ? pvy_.data() : s.vy.data(), step ? pvz_.data() : s.vz.data(),
+          s.fx.data(), s.fy.data(), s.fz.data(), s.wall_touching.data(),
+          vdw, derived_.contact, derived_.wall, walls_,
+          derived_.diameter, derived_.reach * derived_.reach, derived_.box[0], derived_.box[1],
+          kSeparationGap_d * derived_.diameter, derived_.mass * scene_.gravity, s.size()};
+}
+
+// The force evaluation, in two passes over fixed blocks of slots, fused block by block
+// (BlockSchedule::run):
+//   pairs:     per pair i < j the contact law (h < 0) or the van der Waals law (h >= 0)
+//              (pair_pass; the one pair loop of pair_kernel.hpp);
+//   particles: each particle's force, walls and gravity (particle_pass), its second half
+//              kick, and the next step's first half kick and drift (into next_: the pair loop
+//              of other blocks still reads x and v~).
+// Each block writes only its own particles and slots, and the losses, powers and counts are
+// summed per block in slot and entry order: the bits do not depend on the thread count.
+template <class Vdw, bool kEnergy>
+void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
+  const std::size_t n = state_.size();
+  size_scratch(kEnergy);
+  const ForceInputs<Vdw> inputs = force_inputs(vdw, pass);
+  PairForms<Vdw, kEnergy> forms;
+  forms.trial = forms.timed ? evaluations_since_build_ : 0;
+  const bool new_list = evaluations_since_build_++ == 0;
   const std::size_t groups = list_.groups();
-  auto pairs_of_block = [&](std::size_t b) {
-    BlockSums sums;
-    const std::size_t g0 = b * NeighbourList::kGroupsPerBlock, g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
-    const bool use_vector = timed ? (trial == 1 ? false : trial == 2 ? true : blocks_[b].vector != 0)
-                                  : forced != PairKernel::scalar;
-    const bool timing = trial == 1 || trial == 2;
-    const auto started = timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-    (use_vector ? vector : scalar)(inputs, g0, g1, sums);
-    if (timing) {
-      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      if (trial == 1) blocks_[b].scalar_seconds = took;
-      else blocks_[b].vector = took < blocks_[b].scalar_seconds;
-    }
-    // With energies, the pairs' contact energies come before the walls' in the block's sum: all
-    // its pair terms here (without, the particle pass adds the losses as it goes).
-    if constexpr (kEnergy)
-      ordered_pair_terms<Vdw, kEnergy>(inputs, inputs.first[b * kSumBlock],
-                                       inputs.first[std::min(n, (b + 1) * kSumBlock)], sums);
-    blocks_[b].sums = sums;
+  auto pairs = [&](std::size_t b) {
+    Block& block = blocks_[b];
+    block.sums = pair_pass(inputs, b, groups, forms, block.scalar_seconds, block.vector);
   };
 
   State& s = state_;
   const DriftArrays drift{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                           s.fx.data(), s.fy.data(), s.fz.data(),
                           list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                          s.vx.data(), s.vy.data(), s.vz.data(), next_.x.data(), next_.y.data(), next_.z.data(), next_.vx.data(), next_.vy.data(),
-                          next_.vz.data(), next_.pvx.data(), next_.pvy.data(), next_.pvz.data(), scene_.dt,
-                          0.5 * scene_.dt / derived_.mass};
+                          s.vx.data(), s.vy.data(), s.vz.data(), next_.x.data(), next_.y.data(), next_.z.data(),
+                          next_.vx.data(), next_.vy.data(), next_.vz.data(), next_.pvx.data(), next_.pvy.data(),
+                          next_.pvz.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
   // A step's second half kick (not at the initial evaluation), then the next step's first.
   const KickDrift kick_drift_of = pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
-  auto particles_of_block_in_groups = [&](std::size_t b, auto group) {
-    constexpr std::size_t kGroup = decltype(group)::value;
-    const Inputs a = inputs;  // a local copy: the byte stores below cannot alias it
-    BlockSums sums = blocks_[b].sums;
+  const ParticlePass<Vdw, kEnergy> particles_of = particle_pass_for<Vdw, kEnergy>(list_.named_group());
+  auto particles = [&](std::size_t b) {
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
-    std::size_t next_term = a.first[begin];  // of the pair losses in entry order (without energies)
-    for (std::size_t i = begin; i < end; ++i) {
-      // The pair losses of the rows so far, every kTermRun particles (a chain of additions in
-      // entry order, which the work on the particles overlaps).
-      if (!kEnergy && ((i - begin) % kTermRun == 0 || i + 1 == end)) {
-        const std::size_t upto = a.first[i + 1 == end ? end : i];
-        double loss = sums.pair_loss;
-        for (; next_term < upto; ++next_term) loss += a.loss[a.entry_slot[next_term]];
-        sums.pair_loss = loss;
-      }
-      // i's own entries, summed by the pair loop, then minus the slots naming i, in entry
-      // order, in groups of kGroup (1, 2 or 4, as the list chose); the padding names the
-      // padding slot, whose force is +0.0, and x - (+0.0) is x for every x: the bits of the
-      // plain sum, no branch.
-      double fx = a.fx[i], fy = a.fy[i], fz = a.fz[i];
-      for (std::size_t r0 = a.named_first[i]; r0 < a.named_first[i + 1]; r0 += kGroup)
-        for (std::size_t r = r0; r < r0 + kGroup; ++r) {
-          const std::uint32_t k = a.named[r];
-          fx -= a.px[k], fy -= a.py[k], fz -= a.pz[k];
-        }
-
-      // Walls, Eq. (5): bottom pushes up (+1), top pushes down (-1).
-      const double zi = a.z[i], vzi = a.pvz[i];
-      double f_wall = 0;
-      std::uint8_t wall_now = 0;
-      if (zi < a.w.z_bottom + a.wall.radius || zi > a.w.z_top - a.wall.radius) {
-        const double slip = vzi - a.w.velocity;
-        if (zi < a.w.z_bottom + a.wall.radius) {
-          const ForceEnergy bottom = a.wall.eval(zi, a.w.z_bottom, +1.0, slip);
-          f_wall += bottom.force;
-          if constexpr (kEnergy) sums.contact_energy += bottom.energy;
-          sums.wall_loss += a.wall.gamma * slip * slip;
-          wall_now |= 1;
-        }
-        if (zi > a.w.z_top - a.wall.radius) {
-          const ForceEnergy top = a.wall.eval(zi, a.w.z_top, -1.0, slip);
-          f_wall += top.force;
-          if constexpr (kEnergy) sums.contact_energy += top.energy;
-          sums.wall_loss += a.wall.gamma * slip * slip;
-          wall_now |= 2;
-        }
-        sums.wall_power += f_wall * a.w.velocity;
-      }
-      // Each wall's ContactState (bits 0-1 bottom, 2-3 top): a wall contact counts when the
-      // particle touches from beyond the gap (see kSeparationGap_d). Only particles touching
-      // a wall now or at the last evaluation change theirs (few: the branch predicts).
-      if ((wall_now | a.wall_touching[i]) != 0) {
-        const std::uint8_t was_bottom = a.wall_touching[i] & 3, was_top = a.wall_touching[i] >> 2;
-        const bool touch_bottom = (wall_now & 1) != 0, touch_top = (wall_now & 2) != 0;
-        sums.new_wall_contacts += std::uint64_t(touch_bottom & (was_bottom == kSeparated)) +
-                                  std::uint64_t(touch_top & (was_top == kSeparated));
-        const bool beyond_bottom = zi > a.w.z_bottom + a.wall.radius + a.gap;
-        const bool beyond_top = zi < a.w.z_top - a.wall.radius - a.gap;
-        a.wall_touching[i] =
-            std::uint8_t(next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
-                         next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
-      }
-      fz += f_wall - a.weight;
-      a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
-    }
-    // The second half kick, and the next step's first half kick, predictor and drift into
-    // next_, while the block is in cache (a loop of its own: it vectorises).
+    particles_of(inputs, begin, end, blocks_[b].sums);
+    // The kicks and drift while the block is in cache (a loop of its own: it vectorises).
     blocks_[b].moved = kick_drift_of(drift, begin, end);
-    blocks_[b].sums = sums;
-  };
-  const std::size_t group = list_.named_group();
-  auto particles_of_block = [&](std::size_t b) {
-    if (group == 1) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 1>{});
-    else if (group == 2) particles_of_block_in_groups(b, std::integral_constant<std::size_t, 2>{});
-    else particles_of_block_in_groups(b, std::integral_constant<std::size_t, 4>{});
   };
 
-  // The two passes fused block by block, while the block's data are still in cache: the
-  // forces on a block's particles are complete once the pairs of every block that owns an
-  // entry naming them are done (list_.needed_blocks), which for most blocks are the block
-  // itself and ones done just before on the same thread. The others wait: the first few
-  // blocks of each thread's run (named by the run before), and the last few of the last run
-  // (named across the periodic ends of x by the first blocks of the first run). A waiting
-  // block is taken after its own run by the thread whose pairs it needs last (the thread
-  // before, for the first blocks of a run; its own, for the last blocks of the last run),
-  // when those pairs are done, as they almost always are by then (Block::pairs_done holds
-  // the evaluation whose pairs are done); the rest wait for all pairs. Each block runs pairs
-  // then particles into its own sums, so the bits do not depend on the thread count or on
-  // which thread runs a block. The runs and their waiting blocks (`schedule`) are a function
-  // of the list and the thread count: made again when either changes.
-  const std::size_t chunks = parallel ? std::min(nblocks, threads_available()) : 1;
-  if (new_list || chunk_first_.size() != chunks + 1) schedule(chunks);
-  const long stamp = ++evaluations_;
-  PhaseClock clock;
-  parallel_for(chunks, parallel, [&](std::size_t c) {
-    PhaseClock block_clock;
-    double pair_time = 0, particle_time = 0;
-    for (std::size_t b = chunk_first_[c]; b < chunk_first_[c + 1]; ++b) {
-      pairs_of_block(b);
-      __atomic_store_n(&blocks_[b].pairs_done, stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
-      block_clock.lap(pair_time);
-      if (!waiting_[b]) particles_of_block(b);
-      block_clock.lap(particle_time);
-    }
-    for (const std::uint32_t b : takes_[c]) {
-      bool ready = true;
-      for (const std::uint32_t* d = list_.needed_blocks_begin(b); d != list_.needed_blocks_end(b) && ready; ++d)
-        ready = __atomic_load_n(&blocks_[*d].pairs_done, __ATOMIC_ACQUIRE) == stamp;
-      blocks_[b].taken = ready;
-      if (ready) particles_of_block(b);
-    }
-    block_clock.lap(particle_time);
-    run_times_[c].pairs = pair_time, run_times_[c].particles = particle_time;
-    run_times_[c].busy += pair_time + particle_time;
-  });
-  bool left = false;
-  for (const auto& taken : takes_)
-    for (const std::uint32_t b : taken) left |= !blocks_[b].taken;
-  if (left)
-    parallel_for(nblocks, parallel, [&](std::size_t b) {
-      if (waiting_[b] && !blocks_[b].taken) particles_of_block(b);
-    });
+  const PassTimes t = schedule_.run(list_, n, n >= kParallelMin, new_list, pairs, particles);
   // The wall time, shared out in proportion to the threads' time in each pass.
-  double pair_time = 0, particle_time = 0, wall_time = 0;
-  double busiest = 0;
-  for (std::size_t c = 0; c < chunks; ++c) {
-    pair_time += run_times_[c].pairs, particle_time += run_times_[c].particles;
-    busiest = std::max(busiest, run_times_[c].pairs + run_times_[c].particles);
-  }
-  timers_.busiest_thread += busiest;
-  timers_.mean_thread += (pair_time + particle_time) / double(chunks);
-  clock.lap(wall_time);
-  const double pair_share = pair_time + particle_time > 0 ? pair_time / (pair_time + particle_time) : 0.5;
-  timers_.pairs += pair_share * wall_time;
-  timers_.particles += (1.0 - pair_share) * wall_time;
+  const double pair_share = t.pairs + t.particles > 0 ? t.pairs / (t.pairs + t.particles) : 0.5;
+  timers_.pairs += pair_share * t.wall, timers_.particles += (1.0 - pair_share) * t.wall;
+  timers_.busiest_thread += t.busiest, timers_.mean_thread += t.mean;
 }
 
 // Totals of the blocks in block order, then the books: W += dt/2 (P(t) + P(t+dt)), the same

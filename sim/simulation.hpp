@@ -8,10 +8,14 @@
 #include "sim/neighbour.hpp"
 #include "sim/observables.hpp"
 #include "sim/params.hpp"
+#include "sim/schedule.hpp"
 #include "sim/scene.hpp"
 #include "sim/state.hpp"
 
 namespace vdwgran {
+
+template <class Vdw>
+struct ForceInputs;  // pair_kernel.hpp
 
 // Wall seconds spent in each phase of the step since construction (for `make bench`).
 struct StepTimers {
@@ -26,7 +30,7 @@ struct StepTimers {
 
 // Which form of the pair loop runs: by default the vector form with AVX-512, else AVX2, where
 // the CPU has it, and on a CPU with neither the faster of scalar and vector per block, by
-// trial (scalar where the branches predict: see Simulation::evaluate_with), which
+// trial (scalar where the branches predict: see PairForms in simulation.cpp), which
 // timed_baseline forces. Every form gives the same bits (tested); forcing one only changes
 // the speed.
 enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512, timed_baseline };
@@ -75,7 +79,9 @@ class Simulation {
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
   void evaluate_with(const Vdw& vdw, Pass pass);
-  void schedule(std::size_t chunks);
+  void size_scratch(bool with_energy);
+  template <class Vdw>
+  ForceInputs<Vdw> force_inputs(const Vdw& vdw, Pass pass);
   void close_books(Pass pass);
   double mechanical_energy() const;
 
@@ -91,24 +97,17 @@ class Simulation {
   // the lower slot of the pair, and the terms of the block sums taken in entry order.
   std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_, slot_vdw_energy_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
-  // displacement, the pairs-done stamp, whether its particles were taken at the end of a
-  // run, the choice of pair loop. Each record has cache lines of its own: threads write
-  // neighbouring blocks every step, and a line shared by two cores moves between them on
-  // every write.
+  // displacement, the choice of pair loop. Each record has cache lines of its own: threads
+  // write neighbouring blocks every step, and a line shared by two cores moves between them
+  // on every write.
   struct alignas(64) Block {
     BlockSums sums;
     double moved = 0;           // largest squared displacement since the last neighbour build
-    long pairs_done = 0;        // the evaluation whose pairs are done (for the other threads)
     double scalar_seconds = 0;  // of its scalar pair-loop trial
     std::uint8_t vector = 0;    // the vector form of the pair loop is faster
-    std::uint8_t taken = 0;     // waiting, and taken by its taker at the end of its run
   };
   std::vector<Block> blocks_;
-  // The schedule of an evaluation, written before the threads start and only read by them:
-  // whether each block's particles wait for another run's pairs, and per run the waiting
-  // blocks its thread takes after its own (those whose pairs finish last in that run).
-  std::vector<std::uint8_t> waiting_;
-  std::vector<std::vector<std::uint32_t>> takes_;
+  BlockSchedule schedule_;  // which thread runs which blocks
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
   // The next step's first half kick and drift, done by the particle pass of the last force
   // evaluation while its data were in cache (see kick_drift): positions, velocities and
@@ -117,21 +116,7 @@ class Simulation {
     std::vector<double> x, y, z, vx, vy, vz, pvx, pvy, pvz;
     bool ready = false;
   } next_;
-  long evaluations_ = 0;
   long evaluations_since_build_ = 0;
-  // Per thread's run of blocks (a line each): seconds in each pass at the last evaluation,
-  // the run's estimated cost, and its seconds in both passes since it was scheduled; and the
-  // runs' first blocks.
-  struct alignas(64) RunTimes {
-    double pairs = 0, particles = 0;
-    double cost = 0, busy = 0;
-  };
-  std::vector<RunTimes> run_times_;
-  // Per run, its thread's measured seconds per unit of estimated cost, relative to the mean
-  // (1 where the threads are alike): the schedule gives a slower thread less. One set per
-  // thread count (paces_[chunks]).
-  std::vector<std::vector<double>> paces_;
-  std::vector<std::size_t> chunk_first_;
   BlockSums last_{};  // the totals of the last evaluation
   StepTimers timers_{};
 };

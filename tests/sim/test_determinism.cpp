@@ -117,7 +117,7 @@ TEST(Determinism, ForcesAreTheRowWiseSumsOfThePairLaws) {
         const double r = std::sqrt(r2), inv = 1.0 / r, h = r - d.diameter;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
         const double vn = (s.vx[j] - s.vx[i]) * nx + (s.vy[j] - s.vy[i]) * ny + (s.vz[j] - s.vz[i]) * nz;
-        const double f = h < 0.0 ? d.contact.eval(-h, vn).force : d.vdw_shifted.eval(h).force;
+        const double f = h < 0.0 ? d.contact.eval(-h, vn).force : std::get<VdwShifted>(d.vdw).eval(h).force;
         touching += h < 0.0, attracting += h >= 0.0 && f > 0.0;
         ex[e] = f * nx, ey[e] = f * ny, ez[e] = f * nz;
       }

@@ -25,7 +25,7 @@ TEST(Scene, DefaultsAreThePapersValues) {
   EXPECT_EQ(s.diameter, 70e-6);
   EXPECT_EQ(s.size_d[0], 160.0);
   EXPECT_EQ(s.dt, 1e-6);
-  EXPECT_EQ(s.vdw_model, VdwModel::shifted);
+  EXPECT_EQ(s.vdw_model, vdw_model_of<VdwShifted>());
   EXPECT_EQ(s.shift_scale, 3.125e5);
   EXPECT_EQ(s.steps, 100000000);
 }
@@ -41,7 +41,7 @@ TEST(Scene, ResolvedTomlRoundTripsToTheSameHash) {
 TEST(Scene, OverridesApply) {
   Scene s = test::scene("", {"drive.amplitude_d=0.5", "vdw.model=off", "run.steps=10"});
   EXPECT_EQ(s.amplitude_d, 0.5);
-  EXPECT_EQ(s.vdw_model, VdwModel::off);
+  EXPECT_EQ(s.vdw_model, vdw_model_of<VdwOff>());
   EXPECT_EQ(s.steps, 10);
 }
 
