@@ -28,9 +28,10 @@ void run_on_team(std::size_t count, std::size_t threads, Task task, void* body);
 // body(k) for k in [0, count): split statically over threads_available() threads when
 // `parallel` (k = c on thread c when count equals the thread count). The workers are a team
 // of the calling thread that waits for the next loop spinning (sleeping when nothing comes for
-// a while, or when there are more threads than cores): handing an empty loop over and waiting
-// for it costs 0.2-1 us here, against 2.4-3 us for an OpenMP parallel region, and a 2-thread
-// step of the phi = 0.10 gas (about 65 us) is 7% faster.
+// a while, or when there are more threads than cores): a step runs a few such loops, and a
+// dilute gas's step is short enough that the hand-off of an OpenMP parallel region, several
+// times that of a spinning team, is a visible part of it (`make bench` shows the 2-thread
+// speed-up).
 template <class Body>
 void parallel_for(std::size_t count, bool parallel, Body&& body) {
   const std::size_t threads = parallel && count > 1 ? threads_available() : 1;
