@@ -51,7 +51,8 @@ const KeySpec kKeys[] = {
     {"contact", "stiffness", "number", "N/m", 0, kInf, false, false, "", "k of Eqs. (2) and (5), pairs and walls"},
     {"contact", "restitution", "number", "-", 0, 1, false, true, "",
      "eps, pairs and walls; gives gamma_pp (m_eff = m/2) and gamma_pw (m_eff = m)"},
-    {"vdw", "model", "string", "-", -kInf, kInf, false, false, "", "van der Waals law: "},  // + VdwLaw's
+    // The choices and their meanings come from VdwLaw (scene_keys).
+    {"vdw", "model", "string", "-", -kInf, kInf, false, false, "", "van der Waals law: "},
     {"vdw", "hamaker", "number", "J", 0, 1e-15, true, true, "", "Hamaker constant H"},
     {"vdw", "cutoff_d", "number", "d", 0, 1, false, true, "", "no vdW force beyond the gap h_c = cutoff_d d"},
     {"vdw", "saturation", "number", "m", 0, kInf, false, false, "< vdw.cutoff_d * particles.diameter",

@@ -208,12 +208,15 @@ void Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
   State& s = state_;
+  // The arrays in DriftArrays' groups, a line each.
+  // clang-format off
   const DriftArrays arrays{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                            s.fx.data(), s.fy.data(), s.fz.data(),
                            list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
                            nullptr, nullptr, nullptr,
                            s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                            pvx_.data(), pvy_.data(), pvz_.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
+  // clang-format on
   const KickDrift kick_drift_of = kick_drift_block<false>();
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
     blocks_[b].moved = kick_drift_of(arrays, b * kSumBlock, std::min(n, (b + 1) * kSumBlock));
@@ -391,6 +394,8 @@ template <class Vdw>
 ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
   State& s = state_;
   const bool step = pass == Pass::step;
+  // The fields in ForceInputs' groups, a line each.
+  // clang-format off
   return {list_.slot_states(), slot_fx_.data(), slot_fy_.data(), slot_fz_.data(),
           slot_loss_.data(), slot_contact_energy_.data(), slot_vdw_energy_.data(),
           list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
@@ -401,6 +406,7 @@ ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
           vdw, derived_.contact, derived_.wall, walls_,
           derived_.diameter, derived_.reach * derived_.reach, derived_.box[0], derived_.box[1],
           kSeparationGap_d * derived_.diameter, derived_.mass * scene_.gravity, s.size()};
+  // clang-format on
 }
 
 // The force evaluation, in two passes over fixed blocks of slots, fused block by block
@@ -427,12 +433,15 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   };
 
   State& s = state_;
+  // The arrays in DriftArrays' groups, a line each.
+  // clang-format off
   const DriftArrays drift{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
                           s.fx.data(), s.fy.data(), s.fz.data(),
                           list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
                           s.vx.data(), s.vy.data(), s.vz.data(), next_.x.data(), next_.y.data(), next_.z.data(),
                           next_.vx.data(), next_.vy.data(), next_.vz.data(), next_.pvx.data(), next_.pvy.data(),
                           next_.pvz.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
+  // clang-format on
   // A step's second half kick (not at the initial evaluation), then the next step's first.
   const KickDrift kick_drift_of = pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
   const ParticlePass<Vdw, kEnergy> particles_of = particle_pass_for<Vdw, kEnergy>(list_.named_group());
