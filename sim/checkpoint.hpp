@@ -57,6 +57,7 @@ Simulation restore(const Checkpoint& c, const Scene& scene, const std::string& f
 
 // "drive.amplitude_d: 0.46 -> 0.5; run.steps: 1000 -> 2000" between two canonical scenes;
 // empty when they agree.
-std::vector<std::string> scene_differences(const std::string& canonical_a, const std::string& canonical_b);
+std::vector<std::string> scene_differences(const std::string& canonical_a,
+                                           const std::string& canonical_b);
 
 }  // namespace vdwgran

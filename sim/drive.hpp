@@ -19,7 +19,8 @@ class Drive {
  public:
   Drive(const Scene& s) : d_(s.diameter), lz_(s.size_d[2] * s.diameter), nu_(s.frequency) {
     steps_.push_back({0.0, s.amplitude_d});
-    for (const auto& st : s.schedule) steps_.push_back({std::ceil(st.time_s * nu_) / nu_, st.amplitude_d});
+    for (const auto& st : s.schedule)
+      steps_.push_back({std::ceil(st.time_s * nu_) / nu_, st.amplitude_d});
   }
   double amplitude_d(double t) const {
     double a = steps_.front().amplitude_d;

@@ -114,7 +114,8 @@ void append_line(const std::string& path, const std::string& line) {
   do w = ::write(fd, l.data(), l.size());  // one write with O_APPEND: lines never interleave
   while (w < 0 && errno == EINTR);
   const int saved = errno;
-  if (w >= 0 && w != ssize_t(l.size()) && before >= 0) (void)::ftruncate(fd, before);  // no half line
+  if (w >= 0 && w != ssize_t(l.size()) && before >= 0)
+    (void)::ftruncate(fd, before);  // no half line
   ::fsync(fd);
   ::close(fd);
   errno = w < 0 ? saved : ENOSPC;  // a short append: the disk is full

@@ -22,23 +22,25 @@ using h5::Handle;
 class Series {
  public:
   Series() = default;
-  static Series create(const Handle& parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type,
-                       const char* unit) {
+  static Series create(const Handle& parent, const std::string& name, std::vector<hsize_t> inner,
+                       hid_t value_type, const char* unit) {
     Series s(std::move(inner), value_type);
     s.group_ = h5::create_group(parent, name);
-    s.step_ = h5::create_extensible_dataset(s.group_, "step", h5::native_type<std::int64_t>(), {}, 4096);
+    s.step_ =
+        h5::create_extensible_dataset(s.group_, "step", h5::native_type<std::int64_t>(), {}, 4096);
     s.time_ = h5::create_extensible_dataset(s.group_, "time", h5::native_type<double>(), {}, 4096);
     hsize_t per_frame = 1;
     for (hsize_t d : s.inner_) per_frame *= d;
-    s.value_ = h5::create_extensible_dataset(s.group_, "value", value_type, s.inner_, per_frame > 1 ? 1 : 4096);
+    s.value_ = h5::create_extensible_dataset(s.group_, "value", value_type, s.inner_,
+                                             per_frame > 1 ? 1 : 4096);
     if (unit) h5::write_attribute(s.value_, "unit", unit);
     h5::write_attribute(s.time_, "unit", "s");
     return s;
   }
   // An existing series of a file opened for writing; false when it is not there or its value
   // rows are not of the shape `inner`.
-  static bool open(const Handle& parent, const std::string& name, std::vector<hsize_t> inner, hid_t value_type,
-                   Series& out) {
+  static bool open(const Handle& parent, const std::string& name, std::vector<hsize_t> inner,
+                   hid_t value_type, Series& out) {
     Series s(std::move(inner), value_type);
     s.group_ = h5::try_open(parent, name);
     if (!s.group_.valid()) return false;
@@ -48,7 +50,8 @@ class Series {
     if (!s.step_.valid() || !s.time_.valid() || !s.value_.valid()) return false;
     // Rows of another shape would make append() read past the caller's row.
     const std::vector<hsize_t> d = h5::dims(s.value_);
-    if (d.empty() || !std::equal(d.begin() + 1, d.end(), s.inner_.begin(), s.inner_.end())) return false;
+    if (d.empty() || !std::equal(d.begin() + 1, d.end(), s.inner_.begin(), s.inner_.end()))
+      return false;
     s.frames_ = std::min({extent(s.step_), extent(s.time_), extent(s.value_)});
     out = std::move(s);
     return true;
@@ -71,7 +74,8 @@ class Series {
   void close() { step_.close(), time_.close(), value_.close(), group_.close(); }
 
  private:
-  Series(std::vector<hsize_t> inner, hid_t value_type) : inner_(std::move(inner)), value_type_(value_type) {}
+  Series(std::vector<hsize_t> inner, hid_t value_type)
+      : inner_(std::move(inner)), value_type_(value_type) {}
   static long extent(const Handle& ds) {
     const std::vector<hsize_t> dims = h5::dims(ds);
     return dims.empty() ? 0 : long(dims[0]);
@@ -102,7 +106,8 @@ hid_t value_type(const Observable& o) {
 }
 
 // A time-independent element: one value per particle, [N].
-void write_per_particle(const Handle& group, const char* name, const std::vector<double>& values, const char* unit) {
+void write_per_particle(const Handle& group, const char* name, const std::vector<double>& values,
+                        const char* unit) {
   const Handle ds = h5::write_dataset(group, name, values);
   h5::write_attribute(ds, "unit", unit);
 }
@@ -115,7 +120,7 @@ struct TrajectoryWriter::Impl {
   Handle file;
   Series position, velocity;
   std::map<std::string, Series> observables;
-  Series walls;            // the walls at each frame (absent in files written before it)
+  Series walls;  // the walls at each frame (absent in files written before it)
   bool has_walls = false;
   std::vector<double> buffer;
 
@@ -154,7 +159,8 @@ struct TrajectoryWriter::Impl {
 
 TrajectoryWriter::TrajectoryWriter() : impl_(new Impl) {}
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHeader& h) : impl_(new Impl) {
+TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHeader& h)
+    : impl_(new Impl) {
   Impl& m = *impl_;
   m.path = path;
   m.part = path + ".part";
@@ -190,7 +196,8 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
     {
       const Handle box = h5::create_group(all, "box");
       h5::write_attribute(box, "dimension", 3);
-      h5::write_attribute(box, "boundary", std::vector<std::string>{"periodic", "periodic", "none"});
+      h5::write_attribute(box, "boundary",
+                          std::vector<std::string>{"periodic", "periodic", "none"});
       const Handle edges = h5::write_dataset(box, "edges", std::vector<double>(h.box, h.box + 3));
       h5::write_attribute(edges, "unit", "m");
     }
@@ -203,7 +210,8 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
   }
   {
     const Handle obs = h5::create_group(m.file, "observables");
-    for (const auto& o : kObservables) m.observables[o.name] = Series::create(obs, o.name, {}, value_type(o), o.unit);
+    for (const auto& o : kObservables)
+      m.observables[o.name] = Series::create(obs, o.name, {}, value_type(o), o.unit);
     m.walls = Series::create(obs, kWallPosition, {2}, h5::native_type<double>(), "m");
     m.has_walls = true;
   }
@@ -225,13 +233,14 @@ TrajectoryWriter::TrajectoryWriter(const std::string& path, const TrajectoryHead
 
 std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& path, long step) {
   if (!std::filesystem::exists(path))
-    throw InputError("--resume: the trajectory " + path + " is missing, so the frames before the checkpoint "
+    throw InputError("--resume: the trajectory " + path +
+                     " is missing, so the frames before the checkpoint "
                      "are lost; the run cannot be continued (start it again in a new directory)");
   const auto [last, complete] = trajectory_progress(path);
   if (last < step)
-    throw InputError("--resume: the trajectory " + path + " holds rows up to step " + std::to_string(last) +
-                     " only, but the checkpoint is at step " + std::to_string(step) +
-                     "; it is not the trajectory of this checkpoint");
+    throw InputError("--resume: the trajectory " + path + " holds rows up to step " +
+                     std::to_string(last) + " only, but the checkpoint is at step " +
+                     std::to_string(step) + "; it is not the trajectory of this checkpoint");
   (void)complete;
   std::unique_ptr<TrajectoryWriter> w(new TrajectoryWriter());
   Impl& m = *w->impl_;
@@ -242,13 +251,15 @@ std::unique_ptr<TrajectoryWriter> TrajectoryWriter::resume(const std::string& pa
   if (!m.file.valid()) throw InputError("--resume: " + path + " cannot be opened as HDF5");
   {  // N from the position frames
     const Handle ds = h5::try_open(m.file, "particles/all/position/value");
-    if (!ds.valid()) throw InputError("--resume: " + path + " has no /particles/all/position/value");
+    if (!ds.valid())
+      throw InputError("--resume: " + path + " has no /particles/all/position/value");
     const std::vector<hsize_t> dims = h5::dims(ds);
     if (dims.size() != 3 || dims[2] != 3)
       throw InputError("--resume: " + path + ": position/value is not [frames, N, 3]");
     m.n = std::size_t(dims[1]);
   }
-  if (!m.open_series()) throw InputError("--resume: " + path + " lacks a series vdwgran writes: not its trajectory");
+  if (!m.open_series())
+    throw InputError("--resume: " + path + " lacks a series vdwgran writes: not its trajectory");
   m.position.truncate_after(step), m.velocity.truncate_after(step);
   if (m.has_walls) m.walls.truncate_after(step);
   for (auto& [k, s] : m.observables) s.truncate_after(step);
@@ -266,7 +277,8 @@ TrajectoryWriter::~TrajectoryWriter() {
   }
 }
 
-void TrajectoryWriter::append_frame(const State& s, double time, double wall_bottom, double wall_top) {
+void TrajectoryWriter::append_frame(const State& s, double time, double wall_bottom,
+                                    double wall_top) {
   Impl& m = *impl_;
   m.buffer.resize(3 * m.n);
   // Rows in particle-id order, whatever the storage order.
@@ -299,9 +311,9 @@ void TrajectoryWriter::commit(long step) {
   m.close_all();
   copy_file_atomic(m.part, m.path);
   m.file = h5::try_open_file(m.part, h5::Mode::write);
-  if (!m.file.valid() || !m.open_series()) throw OutputError("cannot reopen " + m.part + ": " + h5::reason());
+  if (!m.file.valid() || !m.open_series())
+    throw OutputError("cannot reopen " + m.part + ": " + h5::reason());
 }
-
 
 void TrajectoryWriter::finish(long step) {
   Impl& m = *impl_;
@@ -312,7 +324,8 @@ void TrajectoryWriter::finish(long step) {
 
 std::pair<long, bool> trajectory_progress(const std::string& path) {
   const Handle f = h5::try_open_file(path, h5::Mode::read);
-  if (!f.valid()) throw InputError("trajectory " + path + " cannot be opened as HDF5 (damaged or not HDF5)");
+  if (!f.valid())
+    throw InputError("trajectory " + path + " cannot be opened as HDF5 (damaged or not HDF5)");
   const Handle params = h5::try_open(f, "parameters");
   if (!params.valid()) return {-1, false};
   const long last = long(h5::read_attribute<std::int64_t>(params, "last_step").value_or(-1));
@@ -482,7 +495,8 @@ Checkpoint read_checkpoint_file(const std::string& path) {
   need(read_array(f, "neighbours/reference_z", c.reference_z), "neighbours/reference_z");
   need(read_array(f, "neighbours/touching", c.touching), "neighbours/touching");
   f.close();
-  if (!missing.empty()) fail("has no readable " + missing + " (damaged or not a vdwgran checkpoint)");
+  if (!missing.empty())
+    fail("has no readable " + missing + " (damaged or not a vdwgran checkpoint)");
   s.step = long(step);
   c.list_builds = long(builds);
   b.collisions = collisions, b.wall_collisions = wall_collisions;

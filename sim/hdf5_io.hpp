@@ -21,7 +21,7 @@ namespace vdwgran {
 
 struct TrajectoryHeader {
   std::size_t n_particles;
-  double box[3];  // m
+  double box[3];          // m
   double diameter, mass;  // m, kg: /particles/all/diameter and mass
   std::string scene_toml, scene_hash;
   std::vector<std::pair<std::string, double>> derived;
@@ -61,7 +61,9 @@ class TrajectoryWriter {
 struct SeriesFingerprint {
   std::vector<long> steps;
   std::string data_hash;
-  bool operator==(const SeriesFingerprint& o) const { return steps == o.steps && data_hash == o.data_hash; }
+  bool operator==(const SeriesFingerprint& o) const {
+    return steps == o.steps && data_hash == o.data_hash;
+  }
 };
 std::map<std::string, SeriesFingerprint> trajectory_fingerprint(const std::string& path);
 // /parameters attributes last_step and complete of a trajectory (-1 / false when absent).

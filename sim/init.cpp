@@ -25,7 +25,8 @@ void place_gas(const Scene& sc, const Derived& dv, State& s, gsl_rng* rng) {
   const double d = dv.diameter, lx = dv.box[0], ly = dv.box[1], lz = dv.box[2];
   const std::size_t n = s.size();
   // A grid of cells of side >= d: an overlap can only be with a particle of a neighbour cell.
-  const int gx = std::max(1, int(lx / d)), gy = std::max(1, int(ly / d)), gz = std::max(1, int(lz / d));
+  const int gx = std::max(1, int(lx / d)), gy = std::max(1, int(ly / d)),
+            gz = std::max(1, int(lz / d));
   std::vector<std::vector<std::uint32_t>> grid(std::size_t(gx) * gy * gz);
   auto cell = [&](double x, double y, double z, int& cx, int& cy, int& cz) {
     cx = std::min(gx - 1, int(x / lx * gx));
@@ -37,11 +38,14 @@ void place_gas(const Scene& sc, const Derived& dv, State& s, gsl_rng* rng) {
   for (std::size_t i = 0; i < n; ++i) {
     for (;;) {
       if (++attempts > max_attempts)
-        throw InputError("scene " + sc.source + ": particles.filling_fraction = " + std::to_string(dv.filling_fraction) +
-                         " (N = " + std::to_string(n) + ") is too high to place a random gas: placed " +
-                         std::to_string(i) + " particles in " + std::to_string(max_attempts) +
-                         " attempts; random sequential addition jams near 0.38 of the space the centres can reach, "
-                         "so use a lower filling fraction (< 0.3 is safe) or init.mode = \"explicit\"");
+        throw InputError(
+            "scene " + sc.source +
+            ": particles.filling_fraction = " + std::to_string(dv.filling_fraction) +
+            " (N = " + std::to_string(n) + ") is too high to place a random gas: placed " +
+            std::to_string(i) + " particles in " + std::to_string(max_attempts) +
+            " attempts; random sequential addition jams near 0.38 of the space the centres can "
+            "reach, "
+            "so use a lower filling fraction (< 0.3 is safe) or init.mode = \"explicit\"");
       double x = gsl_rng_uniform(rng) * lx;
       double y = gsl_rng_uniform(rng) * ly;
       double z = 0.5 * d + gsl_rng_uniform(rng) * (lz - d);

@@ -102,7 +102,8 @@ struct VdwHamaker {
     const auto inside = h <= splat<R>(cutoff);
     const R attraction = prefactor / (hs * hs);
     const double tail = 1.0 / cutoff, f0 = prefactor / (saturation * saturation);
-    const R plateau = -prefactor * (1.0 / saturation - tail) + f0 * ((h > zero ? h : zero) - saturation);
+    const R plateau =
+        -prefactor * (1.0 / saturation - tail) + f0 * ((h > zero ? h : zero) - saturation);
     const R well = -prefactor * (1.0 / hs - tail);
     const R energy = !inside ? zero : h > h0 ? well : plateau;
     return {((h > zero) & inside) ? attraction : zero, energy};
@@ -147,7 +148,8 @@ struct VdwText {
 namespace detail {
 template <std::size_t... I>
 constexpr std::array<VdwText, sizeof...(I)> vdw_texts(std::index_sequence<I...>) {
-  return {{{std::variant_alternative_t<I, VdwLaw>::kName, std::variant_alternative_t<I, VdwLaw>::kMeaning}...}};
+  return {{{std::variant_alternative_t<I, VdwLaw>::kName,
+            std::variant_alternative_t<I, VdwLaw>::kMeaning}...}};
 }
 }  // namespace detail
 inline constexpr std::array<VdwText, kVdwModels> kVdwTexts =
@@ -166,8 +168,8 @@ VdwLaw make_vdw_law(VdwModel model, const VdwParameters& p) {
 //   f = [delta k zeta + gamma_w (v_w - v_i) . z] z,  delta = +1 bottom wall, -1 top wall,
 //   U = k zeta^2 / 2. Returns the z component of the force on the particle.
 struct WallLaw {
-  double k;      // N/m
-  double gamma;  // kg/s
+  double k;       // N/m
+  double gamma;   // kg/s
   double radius;  // d/2, m
   // side = +1 for the bottom wall (pushes up), -1 for the top wall.
   ForceEnergy eval(double z_particle, double z_wall, double side, double vz_rel_wall) const {
@@ -213,16 +215,18 @@ inline double wall_force(const WallLaw& law, const WallState& w, double z, doubl
 // separated only beyond the gap (see kSeparationGap_d). Nothing changes for a particle that
 // touches no wall now and did not before (most: the force pass skips them with a branch that
 // predicts).
-inline std::uint8_t next_wall_states(std::uint8_t was, std::uint8_t touching, double z, const WallState& w,
-                                     double radius, double gap, std::uint64_t& new_contacts) {
+inline std::uint8_t next_wall_states(std::uint8_t was, std::uint8_t touching, double z,
+                                     const WallState& w, double radius, double gap,
+                                     std::uint64_t& new_contacts) {
   const std::uint8_t was_bottom = was & 3, was_top = was >> 2;
   const bool touch_bottom = (touching & 1) != 0, touch_top = (touching & 2) != 0;
   new_contacts += std::uint64_t(touch_bottom & (was_bottom == kSeparated)) +
                   std::uint64_t(touch_top & (was_top == kSeparated));
   const bool beyond_bottom = z > w.z_bottom + radius + gap;
   const bool beyond_top = z < w.z_top - radius - gap;
-  return std::uint8_t(next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
-                      next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
+  return std::uint8_t(
+      next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
+      next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
 }
 
 }  // namespace vdwgran

@@ -1,7 +1,5 @@
 #include "sim/parallel.hpp"
 
-#include "sim/error.hpp"
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -13,6 +11,8 @@
 #include <system_error>
 #include <thread>
 #include <vector>
+
+#include "sim/error.hpp"
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -28,7 +28,8 @@ namespace {
 std::size_t usable_cores() {
 #if defined(__linux__)
   cpu_set_t mask;
-  if (sched_getaffinity(0, sizeof(mask), &mask) == 0) return std::size_t(std::max(1, CPU_COUNT(&mask)));
+  if (sched_getaffinity(0, sizeof(mask), &mask) == 0)
+    return std::size_t(std::max(1, CPU_COUNT(&mask)));
 #endif
   return std::max(1u, std::thread::hardware_concurrency());
 }
@@ -55,8 +56,9 @@ class Team {
     } catch (const std::system_error& e) {  // no memory for a stack, a process limit
       const std::size_t started = workers_.size() + 1;
       stop_workers();
-      throw InputError("cannot start " + std::to_string(threads) + " threads (" + std::to_string(started) +
-                       " started: " + e.what() + "); use fewer with --threads or OMP_NUM_THREADS");
+      throw InputError("cannot start " + std::to_string(threads) + " threads (" +
+                       std::to_string(started) + " started: " + e.what() +
+                       "); use fewer with --threads or OMP_NUM_THREADS");
     }
   }
   ~Team() { stop_workers(); }
@@ -73,8 +75,10 @@ class Team {
       failed = std::current_exception();
     }
     while (finished_.load(std::memory_order_acquire) != threads_ - 1)
-      if (spin_) pause();
-      else std::this_thread::yield();
+      if (spin_)
+        pause();
+      else
+        std::this_thread::yield();
     if (failed) std::rethrow_exception(failed);
   }
 

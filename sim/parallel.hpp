@@ -1,10 +1,10 @@
 // The one way sim/ runs loops on threads.
 #pragma once
+#include <omp.h>
+
 #include <cstddef>
 #include <memory>
 #include <type_traits>
-
-#include <omp.h>
 
 namespace vdwgran {
 

@@ -41,25 +41,30 @@ double contact_time(double stiffness, double gamma, double m_eff) {
   return M_PI / std::sqrt(stiffness / m_eff - g * g);
 }
 
-double hamaker_well_energy_quadrature(double hamaker, double diameter, double saturation, double cutoff) {
+double hamaker_well_energy_quadrature(double hamaker, double diameter, double saturation,
+                                      double cutoff) {
   VdwHamaker law{hamaker * diameter / 24.0, saturation, cutoff};
   auto f = [&](double h) { return law.eval(h).force; };
   return integrate(f, 0.0, saturation) + integrate(f, saturation, cutoff);
 }
 
-double shifted_well_energy_quadrature(double hamaker_shift, double diameter, double shift_c, double cutoff) {
+double shifted_well_energy_quadrature(double hamaker_shift, double diameter, double shift_c,
+                                      double cutoff) {
   VdwShifted law{hamaker_shift * diameter / 24.0, diameter / shift_c, cutoff};
   return integrate([&](double h) { return law.eval(h).force; }, 0.0, cutoff);
 }
 
 // H d / 24 [ (1/h0 - 1/h_c) + h0 / h0^2 ]: the 1/h^2 tail plus the saturated plateau.
-double hamaker_well_energy_closed(double hamaker, double diameter, double saturation, double cutoff) {
+double hamaker_well_energy_closed(double hamaker, double diameter, double saturation,
+                                  double cutoff) {
   return hamaker * diameter / 24.0 * (2.0 / saturation - 1.0 / cutoff);
 }
 
 // H_shift d / 24 [ c/d - 1/(h_c + d/c) ].
-double shifted_well_energy_closed(double hamaker_shift, double diameter, double shift_c, double cutoff) {
-  return hamaker_shift * diameter / 24.0 * (shift_c / diameter - 1.0 / (cutoff + diameter / shift_c));
+double shifted_well_energy_closed(double hamaker_shift, double diameter, double shift_c,
+                                  double cutoff) {
+  return hamaker_shift * diameter / 24.0 *
+         (shift_c / diameter - 1.0 / (cutoff + diameter / shift_c));
 }
 
 long particle_count(const Scene& s) {
@@ -70,8 +75,8 @@ long particle_count(const Scene& s) {
 
 double neighbour_cells(const Scene& s) {
   const double edge = 1.0 + s.cutoff_d + s.skin_d;
-  return std::max(1.0, std::floor(s.size_d[0] / edge)) * std::max(1.0, std::floor(s.size_d[1] / edge)) *
-         (std::floor(s.size_d[2] / edge) + 1.0);
+  return std::max(1.0, std::floor(s.size_d[0] / edge)) *
+         std::max(1.0, std::floor(s.size_d[1] / edge)) * (std::floor(s.size_d[2] / edge) + 1.0);
 }
 
 double memory_estimate_bytes(const Scene& s) {
@@ -100,11 +105,16 @@ Derived derive(const Scene& s) {
   d.filling_fraction = d.n_particles * M_PI / 6.0 / (s.size_d[0] * s.size_d[1] * s.size_d[2]);
 
   switch (s.shift_scale_mode) {
-    case ShiftScaleMode::number: d.shift_scale = s.shift_scale; break;
-    case ShiftScaleMode::paper_printed: d.shift_scale = kPaperPrintedShiftScale; break;
+    case ShiftScaleMode::number:
+      d.shift_scale = s.shift_scale;
+      break;
+    case ShiftScaleMode::paper_printed:
+      d.shift_scale = kPaperPrintedShiftScale;
+      break;
     case ShiftScaleMode::energy: {
       // H_shift such that the two laws release the same energy between cutoff and contact.
-      double original = hamaker_well_energy_quadrature(s.hamaker, s.diameter, s.saturation, d.cutoff);
+      double original =
+          hamaker_well_energy_quadrature(s.hamaker, s.diameter, s.saturation, d.cutoff);
       double per_unit = shifted_well_energy_quadrature(1.0, s.diameter, s.shift_c, d.cutoff);
       d.shift_scale = s.hamaker > 0 ? original / per_unit / s.hamaker : 0.0;
       break;
@@ -114,7 +124,8 @@ Derived derive(const Scene& s) {
 
   d.contact = {s.stiffness, d.gamma_pair};
   d.wall = {s.stiffness, d.gamma_wall, 0.5 * s.diameter};
-  d.vdw = make_vdw_law(s.vdw_model, {s.hamaker, d.shift_scale * s.hamaker, s.diameter, s.shift_c, s.saturation, d.cutoff});
+  d.vdw = make_vdw_law(s.vdw_model, {s.hamaker, d.shift_scale * s.hamaker, s.diameter, s.shift_c,
+                                     s.saturation, d.cutoff});
   // 0.0 - U(0) rather than -U(0): +0.0 for a law without a well.
   d.well_depth = std::visit([](const auto& law) { return 0.0 - law.eval(0.0).energy; }, d.vdw);
   // A pair arriving at relative speed v gains the well depth W before contact and keeps eps^2

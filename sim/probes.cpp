@@ -21,10 +21,12 @@ std::string common(const ProbeSettings& p) {
 
 // Two particles on the x axis at a gap of `gap_d` diameters, approaching at relative speed 2 v.
 Scene pair_scene(double v, const ProbeSettings& p, double gap_d = 0.5) {
-  return parse_scene_text("[box]\nsize_d = [12.0, 5.0, 5.0]\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n"
-                          "positions_d = [[4.0, 2.5, 2.5], [" + num(5.0 + gap_d) + ", 2.5, 2.5]]\nvelocities = [[" +
-                              num(v) + ", 0, 0], [" + num(-v) + ", 0, 0]]\n" + common(p),
-                          "<pair probe>");
+  return parse_scene_text(
+      "[box]\nsize_d = [12.0, 5.0, 5.0]\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n"
+      "positions_d = [[4.0, 2.5, 2.5], [" +
+          num(5.0 + gap_d) + ", 2.5, 2.5]]\nvelocities = [[" + num(v) + ", 0, 0], [" + num(-v) +
+          ", 0, 0]]\n" + common(p),
+      "<pair probe>");
 }
 
 struct Pair {
@@ -55,11 +57,11 @@ double measured_pair_restitution(double v, const ProbeSettings& p, double phase)
 
 double measured_wall_restitution(double v, const ProbeSettings& p, double phase) {
   const double height_d = 1.0 + in_diameters(phase * v * p.dt);
-  Simulation sim(parse_scene_text("[box]\nsize_d = [8.0, 8.0, 6.0]\n[drive]\namplitude_d = 0.0\n[init]\n"
-                                  "mode = \"explicit\"\npositions_d = [[4.0, 4.0, " + num(height_d) +
-                                      "]]\nvelocities = [[0, 0, " +
-                                      num(-v) + "]]\n" + common(p),
-                                  "<wall probe>"));
+  Simulation sim(parse_scene_text(
+      "[box]\nsize_d = [8.0, 8.0, 6.0]\n[drive]\namplitude_d = 0.0\n[init]\n"
+      "mode = \"explicit\"\npositions_d = [[4.0, 4.0, " +
+          num(height_d) + "]]\nvelocities = [[0, 0, " + num(-v) + "]]\n" + common(p),
+      "<wall probe>"));
   const double d = sim.derived().diameter;
   bool touched = false;
   for (long k = 0; k < 100000000; ++k) {
@@ -78,7 +80,8 @@ bool pair_sticks(double v, const ProbeSettings& p, double seconds, double phase)
   const long steps = std::lround((gap_d * sim.derived().diameter / (2 * v) + seconds) / p.dt);
   for (long k = 0; k < steps; ++k) {
     sim.step(false);
-    if (pair_of(sim).gap > 0.5 * sim.derived().diameter + sim.derived().cutoff) return false;  // escaped
+    if (pair_of(sim).gap > 0.5 * sim.derived().diameter + sim.derived().cutoff)
+      return false;  // escaped
   }
   return pair_of(sim).gap < sim.derived().cutoff;
 }
@@ -88,7 +91,9 @@ double measured_capture_speed(const ProbeSettings& p, double tolerance, double p
   const double estimate = derive(pair_scene(0.0, p)).capture_speed;  // relative speeds
   if (lo <= 0) lo = 0.25 * estimate;
   if (hi <= 0) hi = 4.0 * estimate;
-  const auto sticks = [&](double relative_speed) { return pair_sticks(0.5 * relative_speed, p, 0.1, phase); };
+  const auto sticks = [&](double relative_speed) {
+    return pair_sticks(0.5 * relative_speed, p, 0.1, phase);
+  };
   if (!sticks(lo) || sticks(hi)) return NAN;
   while (hi - lo > tolerance * lo) {
     const double mid = 0.5 * (lo + hi);
@@ -98,9 +103,11 @@ double measured_capture_speed(const ProbeSettings& p, double tolerance, double p
 }
 
 double energy_balance_error(const ProbeSettings& p, double seconds, int seed) {
-  Simulation sim(parse_scene_text("[particles]\nfilling_fraction = 0.2\n[box]\nsize_d = [10.0, 10.0, 10.0]\n"
-                                  "[drive]\namplitude_d = 0.5\n[init]\nspeed = 0.01\n" + common(p) + "seed = " + std::to_string(seed) + "\n",
-                                  "<balance probe>"));
+  Simulation sim(
+      parse_scene_text("[particles]\nfilling_fraction = 0.2\n[box]\nsize_d = [10.0, 10.0, 10.0]\n"
+                       "[drive]\namplitude_d = 0.5\n[init]\nspeed = 0.01\n" +
+                           common(p) + "seed = " + std::to_string(seed) + "\n",
+                       "<balance probe>"));
   const long steps = std::lround(seconds / p.dt), every = std::max(1L, steps / 100);
   double worst = 0;
   for (long k = 1; k <= steps; ++k) {

@@ -8,8 +8,8 @@
 namespace vdwgran {
 
 struct ProbeSettings {
-  double dt = 1e-6;                    // s
-  std::string vdw_model = "off";       // "off" | "shifted" | "hamaker"
+  double dt = 1e-6;                     // s
+  std::string vdw_model = "off";        // "off" | "shifted" | "hamaker"
   std::string shift_scale = "3.125e5";  // TOML value of vdw.shift_scale
   double restitution = 0.9;
 };
@@ -33,7 +33,8 @@ bool pair_sticks(double v, const ProbeSettings& p, double seconds = 0.1, double 
 double measured_capture_speed(const ProbeSettings& p, double tolerance = 1e-3, double phase = 0.0,
                               double lo = 0.0, double hi = 0.0);
 // A driven gas (382 particles in a 10 x 10 x 10 d box, A = 0.5 d, initial state from `seed`) for
-// `seconds`: the largest |E - E0 - (W - D)| over the run, divided by the work W injected by the walls.
+// `seconds`: the largest |E - E0 - (W - D)| over the run, divided by the work W injected by the
+// walls.
 double energy_balance_error(const ProbeSettings& p, double seconds = 0.02, int seed = 7);
 
 }  // namespace vdwgran

@@ -16,7 +16,8 @@ std::string build_flags() { return build_info::flags; }
 
 std::string build_version() {
   std::string c = build_commit();
-  return std::string(build_info::version) + " (commit " + c.substr(0, 12) + (build_dirty() ? ", dirty" : "") + ")";
+  return std::string(build_info::version) + " (commit " + c.substr(0, 12) +
+         (build_dirty() ? ", dirty" : "") + ")";
 }
 
 std::string host_name() {
@@ -35,10 +36,14 @@ std::string utc_now() {
 }
 
 std::vector<std::pair<std::string, std::string>> provenance_table() {
-  return {{"version", build_version()},  {"git_commit", build_commit()},
-          {"git_dirty", build_dirty() ? "true" : "false"}, {"compiler", build_compiler()},
-          {"flags", build_flags()},      {"host", host_name()},
-          {"threads", std::to_string(thread_count())},     {"created", utc_now()}};
+  return {{"version", build_version()},
+          {"git_commit", build_commit()},
+          {"git_dirty", build_dirty() ? "true" : "false"},
+          {"compiler", build_compiler()},
+          {"flags", build_flags()},
+          {"host", host_name()},
+          {"threads", std::to_string(thread_count())},
+          {"created", utc_now()}};
 }
 
 }  // namespace vdwgran

@@ -1,5 +1,10 @@
 #include "sim/run.hpp"
 
+#include <pthread.h>
+#include <pwd.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -8,11 +13,6 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
-
-#include <pthread.h>
-#include <pwd.h>
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include "sim/checkpoint.hpp"
 #include "sim/error.hpp"
@@ -33,9 +33,12 @@ extern "C" void on_stop_signal(int signal_number) { g_stop_signal = signal_numbe
 
 std::string format_duration(double s) {
   char buf[64];
-  if (s < 60) std::snprintf(buf, sizeof buf, "%.0fs", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(std::fmod(s, 60)));
-  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(std::fmod(s, 3600) / 60));
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(std::fmod(s, 60)));
+  else
+    std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(std::fmod(s, 3600) / 60));
   return buf;
 }
 
@@ -50,7 +53,12 @@ std::string g(double v) {
 class Progress {
  public:
   Progress(bool enabled, long first, long total, std::size_t n)
-      : enabled_(enabled), first_(first), total_(total), n_(n), start_(Clock::now()), last_(start_) {}
+      : enabled_(enabled),
+        first_(first),
+        total_(total),
+        n_(n),
+        start_(Clock::now()),
+        last_(start_) {}
   void report(long step) {
     if (!enabled_) return;
     auto now = Clock::now();
@@ -59,9 +67,10 @@ class Progress {
     last_ = now;
     double rate = double(step - first_) / elapsed;
     double eta = rate > 0 ? double(total_ - step) / rate : 0;
-    std::fprintf(stderr, "vdwgran: step %ld/%ld (%.1f%%), %.3g steps/s, %.1f ns/particle-step, ETA %s\n", step,
-                 total_, 100.0 * double(step) / double(total_), rate, 1e9 / (rate * double(n_)),
-                 format_duration(eta).c_str());
+    std::fprintf(stderr,
+                 "vdwgran: step %ld/%ld (%.1f%%), %.3g steps/s, %.1f ns/particle-step, ETA %s\n",
+                 step, total_, 100.0 * double(step) / double(total_), rate,
+                 1e9 / (rate * double(n_)), format_duration(eta).c_str());
   }
 
  private:
@@ -87,7 +96,9 @@ std::string author_name() {
   return "unknown";
 }
 
-const char* signal_name(int s) { return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal"; }
+const char* signal_name(int s) {
+  return s == SIGINT ? "SIGINT" : s == SIGTERM ? "SIGTERM" : "a signal";
+}
 
 // Accurate, not only stable (the parser refuses what is unstable): said on stderr and in
 // events.jsonl, never silently.
@@ -95,20 +106,23 @@ std::vector<std::string> accuracy_warnings(const Scene& scene, const Derived& dv
   std::vector<std::string> out;
   const double per_contact = dv.contact_time_pair / scene.dt;
   if (per_contact < 50)
-    out.push_back("run.dt = " + g(scene.dt) + " s resolves a pair contact (t_c = " + g(dv.contact_time_pair) +
-                  " s) in only " + g(per_contact) +
-                  " steps; below 50 the restitution is off by more than ~1e-3 (docs/MODEL.md, \"Time integration\")");
+    out.push_back("run.dt = " + g(scene.dt) + " s resolves a pair contact (t_c = " +
+                  g(dv.contact_time_pair) + " s) in only " + g(per_contact) +
+                  " steps; below 50 the restitution is off by more than ~1e-3 (docs/MODEL.md, "
+                  "\"Time integration\")");
   if (scene.vdw_model == vdw_model_of<VdwHamaker>()) {
     // A pair falling into the Hamaker well from the cutoff crosses the saturated core h0 at
     // v = sqrt(2 W / m_eff); the force jumps there and at contact, so dt must resolve h0 / v.
     const double v = std::sqrt(2.0 * dv.well_depth / dv.m_eff_pair);
     const double crossing_steps = scene.saturation / (v * scene.dt);
     if (crossing_steps < 30)
-      out.push_back("vdw.model = \"hamaker\" with run.dt = " + g(scene.dt) + " s: a pair captured from the cutoff "
-                    "crosses the saturated core h0 = " + g(scene.saturation) + " m in " + g(crossing_steps) +
-                    " steps (at " + g(v) + " m/s); the energy of a capture is then wrong by more than 1 percent (30 % at 1 step) "
-                    "(tests/sim/test_hard_cases.cpp); use run.dt <= " + g(scene.saturation / (30 * v)) +
-                    " s or the shifted law");
+      out.push_back(
+          "vdw.model = \"hamaker\" with run.dt = " + g(scene.dt) +
+          " s: a pair captured from the cutoff crosses the saturated core h0 = " +
+          g(scene.saturation) + " m in " + g(crossing_steps) + " steps (at " + g(v) +
+          " m/s); the energy of a capture is then wrong by more than 1 percent (30 % at 1 step) "
+          "(tests/sim/test_hard_cases.cpp); use run.dt <= " +
+          g(scene.saturation / (30 * v)) + " s or the shifted law");
   }
   return out;
 }
@@ -118,7 +132,8 @@ double usable_memory_bytes() {
   double bytes = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
   for (int resource : {RLIMIT_AS, RLIMIT_DATA}) {
     rlimit limit{};
-    if (getrlimit(resource, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) bytes = std::min(bytes, double(limit.rlim_cur));
+    if (getrlimit(resource, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY)
+      bytes = std::min(bytes, double(limit.rlim_cur));
   }
   if (std::FILE* f = std::fopen("/sys/fs/cgroup/memory.max", "r")) {
     double cgroup = 0;
@@ -134,11 +149,15 @@ void check_memory(const Scene& scene) {
   if (need <= have) return;
   const long n = particle_count(scene);
   const bool cells = neighbour_cells(scene) * 8 > double(n) * 1024;
-  const std::string key = cells ? "box.size_d" : scene.count_given ? "particles.count" : "particles.filling_fraction";
-  throw InputError("scene " + scene.source + ": " + key + " gives N = " + std::to_string(n) + " particles and " +
-                   g(neighbour_cells(scene)) + " neighbour cells, which need about " + g(need) +
+  const std::string key = cells               ? "box.size_d"
+                          : scene.count_given ? "particles.count"
+                                              : "particles.filling_fraction";
+  throw InputError("scene " + scene.source + ": " + key + " gives N = " + std::to_string(n) +
+                   " particles and " + g(neighbour_cells(scene)) +
+                   " neighbour cells, which need about " + g(need) +
                    " bytes of memory; this process may use " + g(have) +
-                   " (the machine's memory, or its ulimit -v / cgroup limit): use a smaller box or fewer particles");
+                   " (the machine's memory, or its ulimit -v / cgroup limit): use a smaller box or "
+                   "fewer particles");
 }
 
 class RunDirectory {
@@ -182,9 +201,10 @@ class RunDirectory {
 
 nlohmann::json RunDirectory::provenance_event(const char* kind) const {
   const Derived& dv = sim_->derived();
-  nlohmann::json e = {{"event", kind},          {"time", utc_now()}, {"scene_hash", scene_.hash()},
-                      {"seed", scene_.seed},    {"N", dv.n_particles}, {"steps", scene_.steps},
-                      {"dt", scene_.dt},        {"step", sim_->state().step}};
+  nlohmann::json e = {
+      {"event", kind},       {"time", utc_now()},         {"scene_hash", scene_.hash()},
+      {"seed", scene_.seed}, {"N", dv.n_particles},       {"steps", scene_.steps},
+      {"dt", scene_.dt},     {"step", sim_->state().step}};
   for (const auto& [k, v] : provenance_table()) e[k] = v;
   e["git_dirty"] = build_dirty();
   e["threads"] = thread_count();
@@ -195,7 +215,8 @@ void RunDirectory::start_fresh() {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(checkpoint_, ec))
-    throw InputError("run directory " + dir_ + " already holds a run (checkpoint.h5): continue it with --resume, "
+    throw InputError("run directory " + dir_ +
+                     " already holds a run (checkpoint.h5): continue it with --resume, "
                      "or give a new directory (nothing was changed)");
   check_memory(scene_);
   sim_ = std::make_unique<Simulation>(scene_);
@@ -244,10 +265,12 @@ void RunDirectory::check_scene_file() const {
   } catch (const InputError& e) {
     differences = std::string("\n  ") + e.what();
   }
-  throw InputError("--resume: " + path + " is not the scene of this run (edited after it started; run -> file):" +
-                   differences +
-                   "\nthe run continues only with the scene it started with: put the file back (delete it and "
-                   "--resume writes it again), or start a new run directory for the new scene (nothing was changed)");
+  throw InputError(
+      "--resume: " + path +
+      " is not the scene of this run (edited after it started; run -> file):" + differences +
+      "\nthe run continues only with the scene it started with: put the file back (delete it and "
+      "--resume writes it again), or start a new run directory for the new scene (nothing was "
+      "changed)");
 }
 
 bool RunDirectory::start_resumed() {
@@ -271,15 +294,20 @@ void RunDirectory::save_checkpoint(const char* reason) {
   traj_writer_->commit(step);
   write_checkpoint_file(checkpoint_, capture(*sim_, scene_));
   last_checkpoint_ = step;
-  append_line(events_, nlohmann::json({{"event", "checkpoint"}, {"time", utc_now()}, {"step", step},
-                                       {"reason", reason}})
-                           .dump());
+  append_line(
+      events_,
+      nlohmann::json(
+          {{"event", "checkpoint"}, {"time", utc_now()}, {"step", step}, {"reason", reason}})
+          .dump());
 }
 
 void RunDirectory::interrupted(int signal_number) {
   const long step = sim_->state().step;
-  append_line(events_, nlohmann::json({{"event", "interrupted"}, {"time", utc_now()}, {"step", step},
-                                       {"signal", signal_name(signal_number)}, {"exit", 128 + signal_number}})
+  append_line(events_, nlohmann::json({{"event", "interrupted"},
+                                       {"time", utc_now()},
+                                       {"step", step},
+                                       {"signal", signal_name(signal_number)},
+                                       {"exit", 128 + signal_number}})
                            .dump());
   throw RunInterrupted(signal_number, step,
                        std::string("interrupted by ") + signal_name(signal_number) + " at step " +
@@ -293,7 +321,8 @@ RunSummary RunDirectory::run() {
   fs::create_directories(dir_, ec);
   if (ec) throw InputError("-o " + dir_ + ": cannot create the run directory: " + ec.message());
   if (!fs::is_directory(dir_, ec))
-    throw InputError("-o " + dir_ + ": not a directory (a run directory is expected; nothing was changed)");
+    throw InputError("-o " + dir_ +
+                     ": not a directory (a run directory is expected; nothing was changed)");
   try {
     return simulate();
   } catch (const OutputError& e) {
@@ -306,17 +335,21 @@ RunSummary RunDirectory::run() {
 // once there is room.
 void RunDirectory::write_failed(const OutputError& e) {
   traj_writer_.reset();  // closes traj.h5.part (a close that fails again is ignored here)
-  for (const std::string& f : {traj_ + ".part", traj_ + ".tmp", checkpoint_ + ".tmp", dir_ + "/scene.toml.tmp"})
+  for (const std::string& f :
+       {traj_ + ".part", traj_ + ".tmp", checkpoint_ + ".tmp", dir_ + "/scene.toml.tmp"})
     std::remove(f.c_str());
-  const std::string next = last_checkpoint_ >= 0
-                               ? "; the last checkpoint is step " + std::to_string(last_checkpoint_) + " in " +
-                                     checkpoint_ + ": make room and continue with --resume"
-                               : "; nothing to continue from: make room and run again";
+  const std::string next =
+      last_checkpoint_ >= 0 ? "; the last checkpoint is step " + std::to_string(last_checkpoint_) +
+                                  " in " + checkpoint_ + ": make room and continue with --resume"
+                            : "; nothing to continue from: make room and run again";
   const std::string message = std::string(e.what()) + next;
   try {
-    append_line(events_, nlohmann::json({{"event", "error"}, {"time", utc_now()},
-                                         {"step", sim_ ? sim_->state().step : 0L}, {"message", message},
-                                         {"last_checkpoint", last_checkpoint_}, {"exit", 2}})
+    append_line(events_, nlohmann::json({{"event", "error"},
+                                         {"time", utc_now()},
+                                         {"step", sim_ ? sim_->state().step : 0L},
+                                         {"message", message},
+                                         {"last_checkpoint", last_checkpoint_},
+                                         {"exit", 2}})
                              .dump());
   } catch (const OutputError&) {  // the disk is full for events.jsonl too: the message says it all
   }
@@ -340,7 +373,8 @@ RunSummary RunDirectory::simulate() {
   }
   for (const auto& w : accuracy_warnings(scene_, sim_->derived())) {
     std::fprintf(stderr, "vdwgran: warning: %s\n", w.c_str());
-    append_line(events_, nlohmann::json({{"event", "warning"}, {"time", utc_now()}, {"message", w}}).dump());
+    append_line(events_,
+                nlohmann::json({{"event", "warning"}, {"time", utc_now()}, {"message", w}}).dump());
   }
 
   const auto t0 = Clock::now();
@@ -359,8 +393,10 @@ RunSummary RunDirectory::simulate() {
       if (thermo || frame || periodic || sig) check_physical_state(*sim_, limits_);
       if (thermo) traj_writer_->append_observables(sim_->thermo());
       if (frame) append_frame();
-      if (periodic || sig) save_checkpoint(sig ? signal_name(sig) : "periodic");
-      else if (frame && !last) traj_writer_->commit(next);
+      if (periodic || sig)
+        save_checkpoint(sig ? signal_name(sig) : "periodic");
+      else if (frame && !last)
+        traj_writer_->commit(next);
       if (sig) interrupted(sig);
       progress.report(next);
     }
@@ -368,7 +404,9 @@ RunSummary RunDirectory::simulate() {
     // The final state, so that --resume of a finished run knows it is finished.
     write_checkpoint_file(checkpoint_, capture(*sim_, scene_));
     last_checkpoint_ = scene_.steps;
-    append_line(events_, nlohmann::json({{"event", "checkpoint"}, {"time", utc_now()}, {"step", scene_.steps},
+    append_line(events_, nlohmann::json({{"event", "checkpoint"},
+                                         {"time", utc_now()},
+                                         {"step", scene_.steps},
                                          {"reason", "end"}})
                              .dump());
   } catch (const SimulationError& e) {
@@ -377,11 +415,15 @@ RunSummary RunDirectory::simulate() {
       traj_last = trajectory_progress(traj_).first;
     } catch (const InputError&) {
     }
-    const std::string message = std::string(e.what()) + ". The run stopped; the last good checkpoint is step " +
-                                std::to_string(last_checkpoint_) + " in " + checkpoint_ + ", and " + traj_ +
-                                " holds the rows up to step " + std::to_string(traj_last);
-    append_line(events_, nlohmann::json({{"event", "error"}, {"time", utc_now()}, {"step", sim_->state().step},
-                                         {"message", message}, {"last_checkpoint", last_checkpoint_},
+    const std::string message = std::string(e.what()) +
+                                ". The run stopped; the last good checkpoint is step " +
+                                std::to_string(last_checkpoint_) + " in " + checkpoint_ + ", and " +
+                                traj_ + " holds the rows up to step " + std::to_string(traj_last);
+    append_line(events_, nlohmann::json({{"event", "error"},
+                                         {"time", utc_now()},
+                                         {"step", sim_->state().step},
+                                         {"message", message},
+                                         {"last_checkpoint", last_checkpoint_},
                                          {"exit", 3}})
                              .dump());
     throw SimulationError(message);
@@ -393,7 +435,8 @@ RunSummary RunDirectory::simulate() {
   r.state_hash = sim_->state_hash();
   r.neighbour_builds = sim_->neighbours().builds();
   const double done = double(scene_.steps - first_step_);
-  r.ns_per_particle_step = done > 0 ? 1e9 * r.wall_seconds / (done * double(sim_->state().size())) : 0.0;
+  r.ns_per_particle_step =
+      done > 0 ? 1e9 * r.wall_seconds / (done * double(sim_->state().size())) : 0.0;
   nlohmann::json end = {{"event", "end"},
                         {"time", utc_now()},
                         {"steps", r.steps},

@@ -29,8 +29,8 @@ struct Scene {
   double diameter = 70e-6;  // m
   double density = 8900.0;  // kg/m^3
   double filling_fraction = 0.20;
-  long count = 0;              // > 0 when given instead of filling_fraction
-  bool count_given = false;    // exactly one of count / filling_fraction decides N
+  long count = 0;            // > 0 when given instead of filling_fraction
+  bool count_given = false;  // exactly one of count / filling_fraction decides N
 
   // [box]
   std::array<double, 3> size_d{160.0, 20.0, 18.5};
@@ -40,7 +40,7 @@ struct Scene {
   double restitution = 0.9;
 
   // [vdw]
-  VdwModel vdw_model{};  // the first law of VdwLaw, the shifted one
+  VdwModel vdw_model{};      // the first law of VdwLaw, the shifted one
   double hamaker = 8.0e-20;  // J
   double cutoff_d = 0.25;
   double saturation = 1e-9;  // m
@@ -67,7 +67,8 @@ struct Scene {
   long thermo_every = 10000;
   long snapshot_every = 1000000;
   long checkpoint_every = 10000000;
-  double skin_d = 0.1;  // Verlet skin (chosen from measured rebuild rates); changes summation order, not the physics
+  double skin_d = 0.1;  // Verlet skin (chosen from measured rebuild rates); changes summation
+                        // order, not the physics
 
   // The resolved scene as TOML, every default written out (the run directory's scene.toml).
   std::string to_toml() const;
@@ -88,11 +89,11 @@ std::string toml_number(double v);
 // One key of the scene file, as the parser accepts it (`vdwgran info --schema` prints the
 // table, docs/INTERFACE.md holds a copy that tests/interface checks).
 struct SceneKey {
-  std::string name;     // section.key
-  std::string type;     // number, integer, string, or the shape of an array
-  std::string unit;     // "-" for pure numbers; _d keys are in particle diameters
+  std::string name;      // section.key
+  std::string type;      // number, integer, string, or the shape of an array
+  std::string unit;      // "-" for pure numbers; _d keys are in particle diameters
   std::string fallback;  // the default, as scene.toml writes it ("-": see `allowed`)
-  std::string allowed;  // the range the parser checks, including conditions on other keys
+  std::string allowed;   // the range the parser checks, including conditions on other keys
   std::string meaning;
   // The fixed bounds of a numeric key (of each element of box.size_d); +-inf when none.
   double lo, hi;

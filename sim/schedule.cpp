@@ -24,7 +24,8 @@ void BlockSchedule::plan(const NeighbourList& list, std::size_t n, std::size_t r
     double mean = 0;
     for (const RunTimes& r : run_times_) mean += r.busy / r.cost / double(runs);
     for (std::size_t c = 0; c < runs; ++c)  // within [0.5, 2]: no run is left empty
-      pace[c] = std::clamp(0.5 * pace[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean, 0.5, 2.0);
+      pace[c] = std::clamp(0.5 * pace[c] + 0.5 * run_times_[c].busy / run_times_[c].cost / mean,
+                           0.5, 2.0);
   }
   double inverse_pace = 0;
   for (const double p : pace) inverse_pace += 1.0 / p;
@@ -33,7 +34,9 @@ void BlockSchedule::plan(const NeighbourList& list, std::size_t n, std::size_t r
     const std::size_t end = std::min(n, b * kSumBlock);
     return 7.0 * double(list.first(end)) + 6.0 * double(end);
   };
-  const auto waits = [&](std::size_t b, std::size_t run_first) { return list.first_owner_block(b) < run_first; };
+  const auto waits = [&](std::size_t b, std::size_t run_first) {
+    return list.first_owner_block(b) < run_first;
+  };
   for (int round = 0; round < 2; ++round) {  // the second with the waiting blocks counted before
     std::size_t b = 0;
     double before = 0;  // the share of the runs before c
@@ -57,7 +60,8 @@ void BlockSchedule::plan(const NeighbourList& list, std::size_t n, std::size_t r
       // The run whose needed pairs come last: the largest share of its run done by then.
       std::size_t taker = c, r = 0;
       double latest = -1;
-      for (const std::uint32_t* d = list.needed_blocks_begin(b); d != list.needed_blocks_end(b); ++d) {
+      for (const std::uint32_t* d = list.needed_blocks_begin(b); d != list.needed_blocks_end(b);
+           ++d) {
         while (*d >= first_[r + 1]) ++r;
         const double done = double(*d + 1 - first_[r]) / double(first_[r + 1] - first_[r]);
         if (done > latest) latest = done, taker = r;

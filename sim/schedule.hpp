@@ -48,8 +48,8 @@ class BlockSchedule {
   // pairs(b) and particles(b) must write only block b's data: then which thread runs a
   // block changes the speed only, never the bits.
   template <class Pairs, class Particles>
-  PassTimes run(const NeighbourList& list, std::size_t n, bool parallel, bool new_list, Pairs&& pairs,
-                Particles&& particles);
+  PassTimes run(const NeighbourList& list, std::size_t n, bool parallel, bool new_list,
+                Pairs&& pairs, Particles&& particles);
 
  private:
   void plan(const NeighbourList& list, std::size_t n, std::size_t runs);
@@ -85,8 +85,8 @@ class BlockSchedule {
 };
 
 template <class Pairs, class Particles>
-PassTimes BlockSchedule::run(const NeighbourList& list, std::size_t n, bool parallel, bool new_list, Pairs&& pairs,
-                             Particles&& particles) {
+PassTimes BlockSchedule::run(const NeighbourList& list, std::size_t n, bool parallel, bool new_list,
+                             Pairs&& pairs, Particles&& particles) {
   const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
   const std::size_t runs = parallel ? std::min(nblocks, threads_available()) : 1;
   if (new_list || first_.size() != runs + 1) plan(list, n, runs);
@@ -97,14 +97,16 @@ PassTimes BlockSchedule::run(const NeighbourList& list, std::size_t n, bool para
     double pair_time = 0, particle_time = 0;
     for (std::size_t b = first_[c]; b < first_[c + 1]; ++b) {
       pairs(b);
-      __atomic_store_n(&hands_[b].pairs_done, stamp, __ATOMIC_RELEASE);  // its entries' forces, for others
+      __atomic_store_n(&hands_[b].pairs_done, stamp,
+                       __ATOMIC_RELEASE);  // its entries' forces, for others
       block_clock.lap(pair_time);
       if (!waiting_[b]) particles(b);
       block_clock.lap(particle_time);
     }
     for (const std::uint32_t b : takes_[c]) {
       bool ready = true;
-      for (const std::uint32_t* d = list.needed_blocks_begin(b); d != list.needed_blocks_end(b) && ready; ++d)
+      for (const std::uint32_t* d = list.needed_blocks_begin(b);
+           d != list.needed_blocks_end(b) && ready; ++d)
         ready = __atomic_load_n(&hands_[*d].pairs_done, __ATOMIC_ACQUIRE) == stamp;
       hands_[b].taken = ready;
       if (ready) particles(b);

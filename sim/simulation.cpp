@@ -129,8 +129,8 @@ void Simulation::wrap_positions() {
     if (!(x >= 0.0 && x < lx && y >= 0.0 && y < ly) || !std::isfinite(state_.z[i])) {
       std::ostringstream os;
       os << "step " << state_.step << " (t = " << time() << " s): particle " << state_.id[i]
-         << " left the periodic box: at (" << x << ", "
-         << y << ", " << state_.z[i] << ") m after wrapping (not finite, or it moved more than a box length "
+         << " left the periodic box: at (" << x << ", " << y << ", " << state_.z[i]
+         << ") m after wrapping (not finite, or it moved more than a box length "
          << "in one step); the time step run.dt = " << scene_.dt << " s may be too large";
       throw SimulationError(os.str());
     }
@@ -154,7 +154,8 @@ struct DriftArrays {
 };
 
 template <bool kSecondKick>
-[[gnu::always_inline]] inline double kick_drift_body(const DriftArrays& in, std::size_t begin, std::size_t end) {
+[[gnu::always_inline]] inline double kick_drift_body(const DriftArrays& in, std::size_t begin,
+                                                     std::size_t end) {
   const DriftArrays a = in;  // a local copy: the loop's stores cannot alias it
   double worst = 0;
 #pragma omp simd reduction(max : worst)
@@ -165,7 +166,8 @@ template <bool kSecondKick>
       a.vx_now[i] = vx, a.vy_now[i] = vy, a.vz_now[i] = vz;
     }
     vx += a.half * a.fx[i], vy += a.half * a.fy[i], vz += a.half * a.fz[i];
-    a.pvx[i] = vx + a.half * a.fx[i], a.pvy[i] = vy + a.half * a.fy[i], a.pvz[i] = vz + a.half * a.fz[i];
+    a.pvx[i] = vx + a.half * a.fx[i], a.pvy[i] = vy + a.half * a.fy[i],
+    a.pvz[i] = vz + a.half * a.fz[i];
     const double x = a.x[i] + a.dt * vx, y = a.y[i] + a.dt * vy, z = a.z[i] + a.dt * vz;
     a.vx_out[i] = vx, a.vy_out[i] = vy, a.vz_out[i] = vz;
     a.x_out[i] = x, a.y_out[i] = y, a.z_out[i] = z;
@@ -185,7 +187,8 @@ double kick_drift_baseline(const DriftArrays& a, std::size_t begin, std::size_t 
 
 #if defined(__x86_64__) && !defined(__AVX2__)
 template <bool kSecondKick>
-[[gnu::target("avx2")]] double kick_drift_avx2(const DriftArrays& a, std::size_t begin, std::size_t end) {
+[[gnu::target("avx2")]] double kick_drift_avx2(const DriftArrays& a, std::size_t begin,
+                                               std::size_t end) {
   return kick_drift_body<kSecondKick>(a, begin, end);
 }
 #endif
@@ -201,21 +204,23 @@ KickDrift kick_drift_block() {
 }  // namespace
 
 // Step 1 in place, block by block, with each block's largest squared displacement since the
-// last neighbour-list build in blocks_[b].moved. The particle pass of each force evaluation does the same for the
-// step after it, into next_ (the same operations on the same numbers, so the same bits):
-// this pass only runs on the first step after a resume.
+// last neighbour-list build in blocks_[b].moved. The particle pass of each force evaluation does
+// the same for the step after it, into next_ (the same operations on the same numbers, so the same
+// bits): this pass only runs on the first step after a resume.
 void Simulation::kick_drift() {
   const std::size_t n = state_.size(), nblocks = blocks_.size();
   for (auto* v : {&pvx_, &pvy_, &pvz_}) v->resize(n);
   State& s = state_;
   // The arrays in DriftArrays' groups, a line each.
   // clang-format off
-  const DriftArrays arrays{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
-                           s.fx.data(), s.fy.data(), s.fz.data(),
-                           list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                           nullptr, nullptr, nullptr,
-                           s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
-                           pvx_.data(), pvy_.data(), pvz_.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
+  const DriftArrays arrays{
+      s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+      s.fx.data(), s.fy.data(), s.fz.data(),
+      list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+      nullptr, nullptr, nullptr,
+      s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+      pvx_.data(), pvy_.data(), pvz_.data(),
+      scene_.dt, 0.5 * scene_.dt / derived_.mass};
   // clang-format on
   const KickDrift kick_drift_of = kick_drift_block<false>();
   parallel_for(nblocks, n >= kParallelMin, [&](std::size_t b) {
@@ -238,7 +243,8 @@ namespace {
 // of the row-wise loop. Slots beyond the range hold +0.0, which leaves these sums (of
 // non-negative terms, or starting at +0.0) as they were.
 template <class Vdw, bool kEnergy>
-void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t e1, Simulation::BlockSums& sums) {
+void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t e1,
+                        Simulation::BlockSums& sums) {
   const ForceInputs<Vdw> a = in;
   double loss = sums.pair_loss, contact_energy = sums.contact_energy, vdw_energy = sums.vdw_energy;
   for (std::size_t e = e0; e < e1; ++e) {
@@ -251,7 +257,8 @@ void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t 
 }
 
 template <class Vdw, bool kEnergy>
-using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&);
+using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t,
+                          Simulation::BlockSums&);
 
 // The vector form this CPU runs best.
 template <class Vdw, bool kEnergy>
@@ -260,7 +267,8 @@ PairLoop<Vdw, kEnergy> vector_pair_loop() {
   const PairKernel kernel = pair_kernel();
   if (kernel == PairKernel::vector_avx512 || (kernel == PairKernel::automatic && cpu_has_avx512()))
     return pair_loop_avx512<Vdw, kEnergy>;
-  if (kernel != PairKernel::vector_baseline && kernel != PairKernel::timed_baseline && cpu_has_avx2())
+  if (kernel != PairKernel::vector_baseline && kernel != PairKernel::timed_baseline &&
+      cpu_has_avx2())
     return pair_loop_avx2<Vdw, kEnergy>;
 #endif
   return pair_loop<Vdw, kEnergy, Lanes2>;
@@ -279,7 +287,8 @@ struct PairForms {
   PairLoop<Vdw, kEnergy> scalar = pair_loop<Vdw, kEnergy, double>;
   PairLoop<Vdw, kEnergy> vector = vector_pair_loop<Vdw, kEnergy>();
   PairKernel forced = pair_kernel();
-  bool timed = forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
+  bool timed =
+      forced == PairKernel::timed_baseline || (forced == PairKernel::automatic && !wide_vectors());
   long trial;  // the evaluations since the last neighbour build, when timed; else 0
 };
 
@@ -289,22 +298,31 @@ struct PairForms {
 // without, the particle pass adds the losses as it goes).
 template <class Vdw, bool kEnergy>
 Simulation::BlockSums pair_pass(const ForceInputs<Vdw>& in, std::size_t b, std::size_t groups,
-                                const PairForms<Vdw, kEnergy>& forms, double& scalar_seconds, std::uint8_t& vector) {
+                                const PairForms<Vdw, kEnergy>& forms, double& scalar_seconds,
+                                std::uint8_t& vector) {
   Simulation::BlockSums sums;
-  const std::size_t g0 = b * NeighbourList::kGroupsPerBlock, g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
+  const std::size_t g0 = b * NeighbourList::kGroupsPerBlock,
+                    g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
   const long trial = forms.trial;
-  const bool use_vector = forms.timed ? (trial == 1 ? false : trial == 2 ? true : vector != 0)
+  const bool use_vector = forms.timed ? (trial == 1   ? false
+                                         : trial == 2 ? true
+                                                      : vector != 0)
                                       : forms.forced != PairKernel::scalar;
   const bool timing = trial == 1 || trial == 2;
-  const auto started = timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+  const auto started =
+      timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
   (use_vector ? forms.vector : forms.scalar)(in, g0, g1, sums);
   if (timing) {
-    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    if (trial == 1) scalar_seconds = took;
-    else vector = took < scalar_seconds;
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (trial == 1)
+      scalar_seconds = took;
+    else
+      vector = took < scalar_seconds;
   }
   if constexpr (kEnergy)
-    ordered_pair_terms<Vdw, kEnergy>(in, in.first[b * kSumBlock], in.first[std::min(in.n, (b + 1) * kSumBlock)], sums);
+    ordered_pair_terms<Vdw, kEnergy>(in, in.first[b * kSumBlock],
+                                     in.first[std::min(in.n, (b + 1) * kSumBlock)], sums);
   return sums;
 }
 
@@ -316,7 +334,8 @@ constexpr std::size_t kTermRun = 8;
 // and its weight; without energies, the block's pair losses are added up in entry order on
 // the way. kGroup: the list's grouping of the slots naming a particle (1, 2 or 4).
 template <class Vdw, bool kEnergy, std::size_t kGroup>
-void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t end, Simulation::BlockSums& block_sums) {
+void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t end,
+                   Simulation::BlockSums& block_sums) {
   const ForceInputs<Vdw> a = in;  // local copies: the byte stores below cannot alias them
   Simulation::BlockSums sums = block_sums;
   std::size_t next_term = a.first[begin];  // of the pair losses in entry order (without energies)
@@ -342,7 +361,8 @@ void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t en
     const double f_wall = wall_force<kEnergy>(a.wall, a.w, a.z[i], a.pvz[i], sums, touching);
     const std::uint8_t was = a.wall_touching[i];
     if ((touching | was) != 0)
-      a.wall_touching[i] = next_wall_states(was, touching, a.z[i], a.w, a.wall.radius, a.gap, sums.new_wall_contacts);
+      a.wall_touching[i] = next_wall_states(was, touching, a.z[i], a.w, a.wall.radius, a.gap,
+                                            sums.new_wall_contacts);
     fz += f_wall - a.weight;
     a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;
   }
@@ -350,7 +370,8 @@ void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t en
 }
 
 template <class Vdw, bool kEnergy>
-using ParticlePass = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&);
+using ParticlePass = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t,
+                              Simulation::BlockSums&);
 
 template <class Vdw, bool kEnergy>
 ParticlePass<Vdw, kEnergy> particle_pass_for(std::size_t group) {
@@ -383,7 +404,8 @@ void Simulation::size_scratch(bool with_energy) {
     for (auto* v : {&slot_contact_energy_, &slot_vdw_energy_})
       if (v->size() < slots) v->resize(slots);
   for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_}) (*v)[list_.padding_slot()] = 0.0;
-  for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx, &next_.pvy, &next_.pvz})
+  for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx,
+                  &next_.pvy, &next_.pvz})
     v->resize(state_.size());
 }
 
@@ -401,7 +423,8 @@ ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
           list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
           list_.named_slots(), list_.members(), list_.slot_partners(),
           s.x.data(), s.y.data(), s.z.data(),
-          step ? pvx_.data() : s.vx.data(), step ? pvy_.data() : s.vy.data(), step ? pvz_.data() : s.vz.data(),
+          step ? pvx_.data() : s.vx.data(), step ? pvy_.data() : s.vy.data(),
+          step ? pvz_.data() : s.vz.data(),
           s.fx.data(), s.fy.data(), s.fz.data(), s.wall_touching.data(),
           vdw, derived_.contact, derived_.wall, walls_,
           derived_.diameter, derived_.reach * derived_.reach, derived_.box[0], derived_.box[1],
@@ -435,16 +458,20 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   State& s = state_;
   // The arrays in DriftArrays' groups, a line each.
   // clang-format off
-  const DriftArrays drift{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
-                          s.fx.data(), s.fy.data(), s.fz.data(),
-                          list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
-                          s.vx.data(), s.vy.data(), s.vz.data(), next_.x.data(), next_.y.data(), next_.z.data(),
-                          next_.vx.data(), next_.vy.data(), next_.vz.data(), next_.pvx.data(), next_.pvy.data(),
-                          next_.pvz.data(), scene_.dt, 0.5 * scene_.dt / derived_.mass};
+  const DriftArrays drift{
+      s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(),
+      s.fx.data(), s.fy.data(), s.fz.data(),
+      list_.reference_x().data(), list_.reference_y().data(), list_.reference_z().data(),
+      s.vx.data(), s.vy.data(), s.vz.data(),
+      next_.x.data(), next_.y.data(), next_.z.data(), next_.vx.data(), next_.vy.data(),
+      next_.vz.data(), next_.pvx.data(), next_.pvy.data(), next_.pvz.data(),
+      scene_.dt, 0.5 * scene_.dt / derived_.mass};
   // clang-format on
   // A step's second half kick (not at the initial evaluation), then the next step's first.
-  const KickDrift kick_drift_of = pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
-  const ParticlePass<Vdw, kEnergy> particles_of = particle_pass_for<Vdw, kEnergy>(list_.named_group());
+  const KickDrift kick_drift_of =
+      pass == Pass::step ? kick_drift_block<true>() : kick_drift_block<false>();
+  const ParticlePass<Vdw, kEnergy> particles_of =
+      particle_pass_for<Vdw, kEnergy>(list_.named_group());
   auto particles = [&](std::size_t b) {
     const std::size_t begin = b * kSumBlock, end = std::min(n, begin + kSumBlock);
     particles_of(inputs, begin, end, blocks_[b].sums);

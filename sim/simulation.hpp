@@ -8,8 +8,8 @@
 #include "sim/neighbour.hpp"
 #include "sim/observables.hpp"
 #include "sim/params.hpp"
-#include "sim/schedule.hpp"
 #include "sim/scene.hpp"
+#include "sim/schedule.hpp"
 #include "sim/state.hpp"
 
 namespace vdwgran {
@@ -22,7 +22,9 @@ struct StepTimers {
   double integration = 0;  // walls, books (and the first kick and drift when not fused)
   double neighbours = 0;   // wrap, spatial order, list rebuild
   double pairs = 0;        // the pair pass
-  double particles = 0;    // the sums of the slots naming each particle, walls, second kick, the next first kick and drift
+  // The particle pass: the sums of the slots naming each particle, walls, second kick, the
+  // next first kick and drift.
+  double particles = 0;
   // Of the fused passes: the busiest thread's seconds and the threads' mean, summed over
   // steps (their ratio is the load balance; blocks left to wait for all pairs are not counted).
   double busiest_thread = 0, mean_thread = 0;
@@ -33,7 +35,14 @@ struct StepTimers {
 // trial (scalar where the branches predict: see PairForms in simulation.cpp), which
 // timed_baseline forces. Every form gives the same bits (tested); forcing one only changes
 // the speed.
-enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512, timed_baseline };
+enum class PairKernel {
+  automatic,
+  scalar,
+  vector_baseline,
+  vector_avx2,
+  vector_avx512,
+  timed_baseline
+};
 PairKernel pair_kernel();
 // Throws std::invalid_argument for vector_avx2 (vector_avx512) on a CPU without AVX2 (AVX-512).
 void set_pair_kernel(PairKernel kernel);
@@ -45,7 +54,8 @@ class Simulation {
   explicit Simulation(const Scene& scene);
   // Continues from a saved state (resume): forces and books come from `state`.
   Simulation(const Scene& scene, State state, const State& list_reference,
-             const std::vector<std::uint8_t>& contact_states, long list_builds, double initial_energy);
+             const std::vector<std::uint8_t>& contact_states, long list_builds,
+             double initial_energy);
 
   // Partial sums of one block of slots in one force evaluation.
   struct BlockSums {
@@ -95,7 +105,8 @@ class Simulation {
   bool energies_current_ = false;
   // Scratch, per slot of the transposed neighbour list (and its padding slot): the force on
   // the lower slot of the pair, and the terms of the block sums taken in entry order.
-  std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_, slot_vdw_energy_;
+  std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_,
+      slot_vdw_energy_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
   // displacement, the choice of pair loop. Each record has cache lines of its own: threads
   // write neighbouring blocks every step, and a line shared by two cores moves between them
@@ -107,7 +118,7 @@ class Simulation {
     std::uint8_t vector = 0;    // the vector form of the pair loop is faster
   };
   std::vector<Block> blocks_;
-  BlockSchedule schedule_;  // which thread runs which blocks
+  BlockSchedule schedule_;               // which thread runs which blocks
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
   // The next step's first half kick and drift, done by the particle pass of the last force
   // evaluation while its data were in cache (see kick_drift): positions, velocities and

@@ -60,10 +60,10 @@ inline T next_contact_state(T was, T now) {
 // The energy books (PHYSICS.md "Energy bookkeeping"), accumulated every step by the
 // trapezoid rule from the total powers of consecutive force evaluations.
 struct Books {
-  double wall_work = 0;          // J, work of the wall forces on the particles
-  double dissipated = 0;         // J, taken by the pair and wall dashpots
-  double wall_power_prev = 0;    // W, at the previous force evaluation
-  double dissipation_prev = 0;   // W, at the previous force evaluation
+  double wall_work = 0;               // J, work of the wall forces on the particles
+  double dissipated = 0;              // J, taken by the pair and wall dashpots
+  double wall_power_prev = 0;         // W, at the previous force evaluation
+  double dissipation_prev = 0;        // W, at the previous force evaluation
   std::uint64_t collisions = 0;       // new pair contacts (from kSeparated)
   std::uint64_t wall_collisions = 0;  // new wall contacts (from kSeparated)
 };
