@@ -398,12 +398,12 @@ void Simulation::evaluate(Pass pass, bool with_energy) {
 // padding of the named slots, whose force of +0.0 subtracts nothing.
 void Simulation::size_scratch(bool with_energy) {
   const std::size_t slots = list_.slots() + 1;
-  for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_, &slot_loss_})
+  for (auto* v : {&slot_.fx, &slot_.fy, &slot_.fz, &slot_.loss})
     if (v->size() < slots) v->resize(slots);
   if (with_energy)
-    for (auto* v : {&slot_contact_energy_, &slot_vdw_energy_})
+    for (auto* v : {&slot_.contact_energy, &slot_.vdw_energy})
       if (v->size() < slots) v->resize(slots);
-  for (auto* v : {&slot_fx_, &slot_fy_, &slot_fz_}) (*v)[list_.padding_slot()] = 0.0;
+  for (auto* v : {&slot_.fx, &slot_.fy, &slot_.fz}) (*v)[list_.padding_slot()] = 0.0;
   for (auto* v : {&next_.x, &next_.y, &next_.z, &next_.vx, &next_.vy, &next_.vz, &next_.pvx,
                   &next_.pvy, &next_.pvz})
     v->resize(state_.size());
@@ -418,8 +418,8 @@ ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
   const bool step = pass == Pass::step;
   // The fields in ForceInputs' groups, a line each.
   // clang-format off
-  return {list_.slot_states(), slot_fx_.data(), slot_fy_.data(), slot_fz_.data(),
-          slot_loss_.data(), slot_contact_energy_.data(), slot_vdw_energy_.data(),
+  return {list_.slot_states(), slot_.fx.data(), slot_.fy.data(), slot_.fz.data(),
+          slot_.loss.data(), slot_.contact_energy.data(), slot_.vdw_energy.data(),
           list_.offsets(), list_.column_firsts(), list_.entry_slots(), list_.named_offsets(),
           list_.named_slots(), list_.members(), list_.slot_partners(),
           s.x.data(), s.y.data(), s.z.data(),

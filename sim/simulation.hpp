@@ -105,8 +105,9 @@ class Simulation {
   bool energies_current_ = false;
   // Scratch, per slot of the transposed neighbour list (and its padding slot): the force on
   // the lower slot of the pair, and the terms of the block sums taken in entry order.
-  std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_,
-      slot_vdw_energy_;
+  struct SlotScratch {
+    std::vector<double> fx, fy, fz, loss, contact_energy, vdw_energy;
+  } slot_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
   // displacement, the choice of pair loop. Each record has cache lines of its own: threads
   // write neighbouring blocks every step, and a line shared by two cores moves between them
