@@ -88,22 +88,33 @@ Simulation::Simulation(const Scene& scene, State state, const State& list_refere
 // DEM codes use, with the half step made explicit), whose error is O(dt^2 df/dt) per step.
 void Simulation::step(bool with_energy) {
   PhaseClock clock;
-  next_.ready ? take_drift() : kick_drift();  // either leaves each block's largest move
-  double moved_sq = 0;
-  for (const Block& b : blocks_) moved_sq = std::max(moved_sq, b.moved);
+  next_.ready ? take_drift() : kick_drift();  // 1
   ++state_.step;
-  walls_ = drive_.at(time());
+  walls_ = drive_.at(time());  // 2
   clock.lap(timers_.integration);
   const double skin = scene_.skin_d * scene_.diameter;
-  if (moved_sq > 0.25 * skin * skin) {
-    wrap_positions();
-    const std::vector<std::uint32_t> order = list_.spatial_order(state_);
-    state_.permute(order, {&pvx_, &pvy_, &pvz_});
-    list_.build(state_, &order);
-    evaluations_since_build_ = 0;
+  if (largest_move_sq() > 0.25 * skin * skin) {  // 3
+    refresh_neighbours();
     clock.lap(timers_.neighbours);
   }
-  evaluate(Pass::step, with_energy);
+  evaluate(Pass::step, with_energy);  // 4, and the books
+}
+
+// The largest squared displacement since the last neighbour build, from the blocks' (which
+// step 1 leaves).
+double Simulation::largest_move_sq() const {
+  double moved_sq = 0;
+  for (const Block& b : blocks_) moved_sq = std::max(moved_sq, b.moved);
+  return moved_sq;
+}
+
+// Storage re-ordered along space (the predictor with it) and the neighbour list rebuilt.
+void Simulation::refresh_neighbours() {
+  wrap_positions();
+  const std::vector<std::uint32_t> order = list_.spatial_order(state_);
+  state_.permute(order, {&pvx_, &pvy_, &pvz_});
+  list_.build(state_, &order);
+  evaluations_since_build_ = 0;
 }
 
 // Positions are wrapped into the periodic box only when the neighbour list is rebuilt: in

@@ -85,6 +85,8 @@ class Simulation {
   enum class Pass { initial, step };
   void kick_drift();
   void take_drift();
+  double largest_move_sq() const;
+  void refresh_neighbours();
   void wrap_positions();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
