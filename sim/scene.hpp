@@ -2,6 +2,7 @@
 // Lengths with the suffix _d are in units of the particle diameter; everything else is SI.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -9,7 +10,8 @@
 
 namespace vdwgran {
 
-enum class VdwModel { shifted, hamaker, off };
+// The index of the scene's van der Waals law in VdwLaw (pair_laws.hpp, where the laws are listed).
+enum class VdwModel : std::size_t;
 enum class ShiftScaleMode { number, energy, paper_printed };
 // H_shift / H as printed in the paper, taken by vdw.shift_scale = "paper-printed".
 inline constexpr double kPaperPrintedShiftScale = 3.125e9;
@@ -27,8 +29,8 @@ struct Scene {
   double diameter = 70e-6;  // m
   double density = 8900.0;  // kg/m^3
   double filling_fraction = 0.20;
-  long count = 0;              // > 0 when given instead of filling_fraction
-  bool count_given = false;    // exactly one of count / filling_fraction decides N
+  long count = 0;            // > 0 when given instead of filling_fraction
+  bool count_given = false;  // exactly one of count / filling_fraction decides N
 
   // [box]
   std::array<double, 3> size_d{160.0, 20.0, 18.5};
@@ -38,7 +40,7 @@ struct Scene {
   double restitution = 0.9;
 
   // [vdw]
-  VdwModel vdw_model = VdwModel::shifted;
+  VdwModel vdw_model{};      // the first law of VdwLaw, the shifted one
   double hamaker = 8.0e-20;  // J
   double cutoff_d = 0.25;
   double saturation = 1e-9;  // m
@@ -65,7 +67,8 @@ struct Scene {
   long thermo_every = 10000;
   long snapshot_every = 1000000;
   long checkpoint_every = 10000000;
-  double skin_d = 0.1;  // Verlet skin (chosen from measured rebuild rates); changes summation order, not the physics
+  double skin_d = 0.1;  // Verlet skin (chosen from measured rebuild rates); changes summation
+                        // order, not the physics
 
   // The resolved scene as TOML, every default written out (the run directory's scene.toml).
   std::string to_toml() const;
@@ -86,11 +89,11 @@ std::string toml_number(double v);
 // One key of the scene file, as the parser accepts it (`vdwgran info --schema` prints the
 // table, docs/INTERFACE.md holds a copy that tests/interface checks).
 struct SceneKey {
-  std::string name;     // section.key
-  std::string type;     // number, integer, string, or the shape of an array
-  std::string unit;     // "-" for pure numbers; _d keys are in particle diameters
+  std::string name;      // section.key
+  std::string type;      // number, integer, string, or the shape of an array
+  std::string unit;      // "-" for pure numbers; _d keys are in particle diameters
   std::string fallback;  // the default, as scene.toml writes it ("-": see `allowed`)
-  std::string allowed;  // the range the parser checks, including conditions on other keys
+  std::string allowed;   // the range the parser checks, including conditions on other keys
   std::string meaning;
   // The fixed bounds of a numeric key (of each element of box.size_d); +-inf when none.
   double lo, hi;

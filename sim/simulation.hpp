@@ -9,16 +9,22 @@
 #include "sim/observables.hpp"
 #include "sim/params.hpp"
 #include "sim/scene.hpp"
+#include "sim/schedule.hpp"
 #include "sim/state.hpp"
 
 namespace vdwgran {
+
+template <class Vdw>
+struct ForceInputs;  // pair_kernel.hpp
 
 // Wall seconds spent in each phase of the step since construction (for `make bench`).
 struct StepTimers {
   double integration = 0;  // walls, books (and the first kick and drift when not fused)
   double neighbours = 0;   // wrap, spatial order, list rebuild
   double pairs = 0;        // the pair pass
-  double particles = 0;    // the sums of the slots naming each particle, walls, second kick, the next first kick and drift
+  // The particle pass: the sums of the slots naming each particle, walls, second kick, the
+  // next first kick and drift.
+  double particles = 0;
   // Of the fused passes: the busiest thread's seconds and the threads' mean, summed over
   // steps (their ratio is the load balance; blocks left to wait for all pairs are not counted).
   double busiest_thread = 0, mean_thread = 0;
@@ -26,10 +32,17 @@ struct StepTimers {
 
 // Which form of the pair loop runs: by default the vector form with AVX-512, else AVX2, where
 // the CPU has it, and on a CPU with neither the faster of scalar and vector per block, by
-// trial (scalar where the branches predict: see Simulation::evaluate_with), which
+// trial (scalar where the branches predict: see PairForms in simulation.cpp), which
 // timed_baseline forces. Every form gives the same bits (tested); forcing one only changes
 // the speed.
-enum class PairKernel { automatic, scalar, vector_baseline, vector_avx2, vector_avx512, timed_baseline };
+enum class PairKernel {
+  automatic,
+  scalar,
+  vector_baseline,
+  vector_avx2,
+  vector_avx512,
+  timed_baseline
+};
 PairKernel pair_kernel();
 // Throws std::invalid_argument for vector_avx2 (vector_avx512) on a CPU without AVX2 (AVX-512).
 void set_pair_kernel(PairKernel kernel);
@@ -41,7 +54,8 @@ class Simulation {
   explicit Simulation(const Scene& scene);
   // Continues from a saved state (resume): forces and books come from `state`.
   Simulation(const Scene& scene, State state, const State& list_reference,
-             const std::vector<std::uint8_t>& contact_states, long list_builds, double initial_energy);
+             const std::vector<std::uint8_t>& contact_states, long list_builds,
+             double initial_energy);
 
   // Partial sums of one block of slots in one force evaluation.
   struct BlockSums {
@@ -71,11 +85,15 @@ class Simulation {
   enum class Pass { initial, step };
   void kick_drift();
   void take_drift();
+  double largest_move_sq() const;
+  void refresh_neighbours();
   void wrap_positions();
   void evaluate(Pass pass, bool with_energy);
   template <class Vdw, bool kEnergy>
   void evaluate_with(const Vdw& vdw, Pass pass);
-  void schedule(std::size_t chunks);
+  void size_scratch(bool with_energy);
+  template <class Vdw>
+  ForceInputs<Vdw> force_inputs(const Vdw& vdw, Pass pass);
   void close_books(Pass pass);
   double mechanical_energy() const;
 
@@ -89,26 +107,21 @@ class Simulation {
   bool energies_current_ = false;
   // Scratch, per slot of the transposed neighbour list (and its padding slot): the force on
   // the lower slot of the pair, and the terms of the block sums taken in entry order.
-  std::vector<double> slot_fx_, slot_fy_, slot_fz_, slot_loss_, slot_contact_energy_, slot_vdw_energy_;
+  struct SlotScratch {
+    std::vector<double> fx, fy, fz, loss, contact_energy, vdw_energy;
+  } slot_;
   // Per block of slots, what the force evaluation keeps: its sums, its largest squared
-  // displacement, the pairs-done stamp, whether its particles were taken at the end of a
-  // run, the choice of pair loop. Each record has cache lines of its own: threads write
-  // neighbouring blocks every step, and a line shared by two cores moves between them on
-  // every write.
+  // displacement, the choice of pair loop. Each record has cache lines of its own: threads
+  // write neighbouring blocks every step, and a line shared by two cores moves between them
+  // on every write.
   struct alignas(64) Block {
     BlockSums sums;
     double moved = 0;           // largest squared displacement since the last neighbour build
-    long pairs_done = 0;        // the evaluation whose pairs are done (for the other threads)
     double scalar_seconds = 0;  // of its scalar pair-loop trial
     std::uint8_t vector = 0;    // the vector form of the pair loop is faster
-    std::uint8_t taken = 0;     // waiting, and taken by its taker at the end of its run
   };
   std::vector<Block> blocks_;
-  // The schedule of an evaluation, written before the threads start and only read by them:
-  // whether each block's particles wait for another run's pairs, and per run the waiting
-  // blocks its thread takes after its own (those whose pairs finish last in that run).
-  std::vector<std::uint8_t> waiting_;
-  std::vector<std::vector<std::uint32_t>> takes_;
+  BlockSchedule schedule_;               // which thread runs which blocks
   std::vector<double> pvx_, pvy_, pvz_;  // the dashpot predictor v + dt/2 f/m, per slot
   // The next step's first half kick and drift, done by the particle pass of the last force
   // evaluation while its data were in cache (see kick_drift): positions, velocities and
@@ -117,21 +130,7 @@ class Simulation {
     std::vector<double> x, y, z, vx, vy, vz, pvx, pvy, pvz;
     bool ready = false;
   } next_;
-  long evaluations_ = 0;
   long evaluations_since_build_ = 0;
-  // Per thread's run of blocks (a line each): seconds in each pass at the last evaluation,
-  // the run's estimated cost, and its seconds in both passes since it was scheduled; and the
-  // runs' first blocks.
-  struct alignas(64) RunTimes {
-    double pairs = 0, particles = 0;
-    double cost = 0, busy = 0;
-  };
-  std::vector<RunTimes> run_times_;
-  // Per run, its thread's measured seconds per unit of estimated cost, relative to the mean
-  // (1 where the threads are alike): the schedule gives a slower thread less. One set per
-  // thread count (paces_[chunks]).
-  std::vector<std::vector<double>> paces_;
-  std::vector<std::size_t> chunk_first_;
   BlockSums last_{};  // the totals of the last evaluation
   StepTimers timers_{};
 };
