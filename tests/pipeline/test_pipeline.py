@@ -404,7 +404,7 @@ def committed_results_current(p):
             str(p.paper), "--data", str(p.data), "--figures", str(p.figs), "--pipe",
             str(p.tmp / "pipe"), "--vdwgran", p.vdwgran, "--launch", "", "--threads", "1"]
     figures = [f"fig{n}" for n in range(1, 8)]
-    for scale, targets in (("quick", figures), ("smoke", figures), ("long", ["search", "growth"])):
+    for scale, targets in (("quick", figures), ("smoke", figures), ("long", ["search", "growth", "timestep"])):
         proc = subprocess.run(main + ["generate", "--scale", scale, "--hshift", "", "-o",
                                       str(p.tmp / "pipe" / "all.mk"), *targets],
                               capture_output=True, text=True)
