@@ -40,6 +40,32 @@ struct ForceInputs {
   std::size_t n;
 };
 
+// A chain of additions in a fixed order carried along a pair loop: the pair losses of an
+// earlier block, in entry order (rows in slot order, each in list order), which must be added
+// one after the other (the order of the row-wise loop: the same bits) and so cost the latency
+// of an addition each, however fast the CPU adds. Alone (in the particle pass, as they once
+// were) they took a tenth of the step in the coexistence bench state; spread over the groups
+// of the next block's pair loop, which is bound by its throughput, its arithmetic hides them.
+// The terms are loss[slot[0]], loss[slot[1]], ... loss[slot[left - 1]]; `sum` starts at the
+// block's +0.0 and ends as its pair loss.
+struct LossChain {
+  const std::uint32_t* slot = nullptr;
+  std::size_t left = 0;
+  double sum = 0.0;
+  // The next `count` terms (at most what is left).
+  [[gnu::always_inline]] void add(const double* loss, std::size_t count) {
+    count = count < left ? count : left;
+    double s = sum;
+    for (std::size_t e = 0; e < count; ++e) s += loss[slot[e]];
+    sum = s, slot += count, left -= count;
+  }
+  // All the terms left; the sum.
+  double finish(const double* loss) {
+    add(loss, left);
+    return sum;
+  }
+};
+
 // The one pair loop, over groups [g0, g1) of the transposed list (see NeighbourList): each
 // slot is a pair i < j, i the particle of its lane, computed by the contact law (h < 0) or the
 // van der Waals law (h >= 0). The force on i goes into the slot (for j's share) and is summed
@@ -130,9 +156,14 @@ struct PairSlots {
   }
 
   // The groups [g0, g1): kWidth lanes at a time, each its particle's row, column by column.
+  // `chain`: a few terms added along each column (an equal share per column), the rest at the end.
   [[gnu::always_inline]] static void groups(const ForceInputs<Vdw>& in, std::size_t g0,
-                                            std::size_t g1, Simulation::BlockSums& sums) {
+                                            std::size_t g1, Simulation::BlockSums& sums,
+                                            LossChain& chain) {
     const ForceInputs<Vdw> a = in;  // a local copy: the loop's stores cannot alias it
+    LossChain terms = chain;        // a local copy, in registers
+    const std::size_t steps = (a.column_first[g1] - a.column_first[g0]) * (kLanes / kWidth);
+    const std::size_t share = steps ? (terms.left + steps - 1) / steps : 0;
     for (std::size_t g = g0; g < g1; ++g) {
       const std::uint64_t* const member = a.member + kLanes * g;
       // The last group's lanes past the last particle are copies of its first: not stored.
@@ -154,8 +185,10 @@ struct PairSlots {
                 load_lanes<Word>(m),       zero,                      zero,
                 zero,                      splat<R>(sums.max_overlap), Word{},
                 Word{}};
-        for (std::size_t col = a.column_first[g]; col < a.column_first[g + 1]; ++col)
+        for (std::size_t col = a.column_first[g]; col < a.column_first[g + 1]; ++col) {
           eval(a, kLanes * col + l, own);
+          terms.add(a.loss, share);
+        }
         store_lanes(fx + l, own.fx), store_lanes(fy + l, own.fy), store_lanes(fz + l, own.fz);
         store_lanes(overlap + l, own.overlap), store_lanes(fresh + l, own.fresh);
         store_lanes(touching + l, own.touching);
@@ -169,14 +202,16 @@ struct PairSlots {
         }
       }
     }
+    terms.add(a.loss, terms.left);
+    chain = terms;
   }
 };
 
 // The pair loop over the groups [g0, g1), in the form for number type R.
 template <class Vdw, bool kEnergy, class R>
 void pair_loop(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
-               Simulation::BlockSums& sums) {
-  PairSlots<R, Vdw, kEnergy>::groups(in, g0, g1, sums);
+               Simulation::BlockSums& sums, LossChain& chain) {
+  PairSlots<R, Vdw, kEnergy>::groups(in, g0, g1, sums, chain);
 }
 
 // The vector form compiled for AVX2 (Lanes4: half a column a register) and for AVX-512
@@ -185,9 +220,9 @@ void pair_loop(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
 // The baseline x86-64 build of the vector form is pair_loop<Vdw, kEnergy, Lanes2> (SSE2).
 template <class Vdw, bool kEnergy>
 void pair_loop_avx2(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
-                    Simulation::BlockSums& sums);
+                    Simulation::BlockSums& sums, LossChain& chain);
 template <class Vdw, bool kEnergy>
 void pair_loop_avx512(const ForceInputs<Vdw>& in, std::size_t g0, std::size_t g1,
-                      Simulation::BlockSums& sums);
+                      Simulation::BlockSums& sums, LossChain& chain);
 
 }  // namespace vdwgran

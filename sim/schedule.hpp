@@ -32,9 +32,15 @@ struct PassTimes {
   double wall = 0, pairs = 0, particles = 0, busiest = 0, mean = 0;
 };
 
+// Where block b sits in its thread's run of blocks: `first` (else the thread did block b - 1's
+// pairs just before, its data still in cache), `last` (no block follows on the thread).
+struct RunPlace {
+  bool first, last;
+};
+
 class BlockSchedule {
  public:
-  // pairs(b) and then particles(b) for every block b of the slots of the n particles in
+  // pairs(b, place) and then particles(b) for every block b of the slots of the n particles in
   // `list`, fused block by block while the block's data are in cache, on threads_available()
   // threads when `parallel`. particles(b) needs the forces of every block that owns an entry
   // naming b's particles (list.needed_blocks): for most blocks the block itself and ones done
@@ -45,8 +51,12 @@ class BlockSchedule {
   // last, when those are done, as they almost always are by then; the rest wait for all
   // pairs. `new_list`: the list was rebuilt since the last run (the plan is made again).
   //
-  // pairs(b) and particles(b) must write only block b's data: then which thread runs a
-  // block changes the speed only, never the bits.
+  // `place` (RunPlace) lets the pair pass carry a tail of block b - 1's work along block b's
+  // (the pair losses: LossChain in pair_kernel.hpp), ending it at a run's last block.
+  //
+  // pairs(b, place) and particles(b) must write only block b's data, and pairs(b, place) also
+  // that of block b - 1's carried work (unless place.first): then which thread runs a block
+  // changes the speed only, never the bits.
   template <class Pairs, class Particles>
   PassTimes run(const NeighbourList& list, std::size_t n, bool parallel, bool new_list,
                 Pairs&& pairs, Particles&& particles);
@@ -96,7 +106,7 @@ PassTimes BlockSchedule::run(const NeighbourList& list, std::size_t n, bool para
     PhaseClock block_clock;
     double pair_time = 0, particle_time = 0;
     for (std::size_t b = first_[c]; b < first_[c + 1]; ++b) {
-      pairs(b);
+      pairs(b, RunPlace{b == first_[c], b + 1 == first_[c + 1]});
       __atomic_store_n(&hands_[b].pairs_done, stamp,
                        __ATOMIC_RELEASE);  // its entries' forces, for others
       block_clock.lap(pair_time);

@@ -268,8 +268,8 @@ void ordered_pair_terms(const ForceInputs<Vdw>& in, std::size_t e0, std::size_t 
 }
 
 template <class Vdw, bool kEnergy>
-using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t,
-                          Simulation::BlockSums&);
+using PairLoop = void (*)(const ForceInputs<Vdw>&, std::size_t, std::size_t, Simulation::BlockSums&,
+                          LossChain&);
 
 // The vector form this CPU runs best.
 template <class Vdw, bool kEnergy>
@@ -303,14 +303,25 @@ struct PairForms {
   long trial;  // the evaluations since the last neighbour build, when timed; else 0
 };
 
+// The terms of block b's pair losses in entry order, for a LossChain (none with energies:
+// ordered_pair_terms adds them).
+template <bool kEnergy, class Vdw>
+LossChain pair_losses(const ForceInputs<Vdw>& in, std::size_t b) {
+  LossChain chain;
+  const std::size_t e0 = in.first[b * kSumBlock],
+                    e1 = in.first[std::min(in.n, (b + 1) * kSumBlock)];
+  if (!kEnergy) chain.slot = in.entry_slot + e0, chain.left = e1 - e0;
+  return chain;
+}
+
 // The pair pass of block b: the pair loop over the block's groups of the transposed list, in
-// the form the block picks (its trial record in scalar_seconds and vector); with energies,
-// then all the block's pair terms in entry order (they come before the walls' in its sums;
-// without, the particle pass adds the losses as it goes).
+// the form the block picks (its trial record in scalar_seconds and vector), adding up `chain`
+// (an earlier block's pair losses) along the way; with energies, then all the block's pair
+// terms in entry order (they come before the walls' in its sums).
 template <class Vdw, bool kEnergy>
 Simulation::BlockSums pair_pass(const ForceInputs<Vdw>& in, std::size_t b, std::size_t groups,
                                 const PairForms<Vdw, kEnergy>& forms, double& scalar_seconds,
-                                std::uint8_t& vector) {
+                                std::uint8_t& vector, LossChain& chain) {
   Simulation::BlockSums sums;
   const std::size_t g0 = b * NeighbourList::kGroupsPerBlock,
                     g1 = std::min(groups, g0 + NeighbourList::kGroupsPerBlock);
@@ -322,7 +333,7 @@ Simulation::BlockSums pair_pass(const ForceInputs<Vdw>& in, std::size_t b, std::
   const bool timing = trial == 1 || trial == 2;
   const auto started =
       timing ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-  (use_vector ? forms.vector : forms.scalar)(in, g0, g1, sums);
+  (use_vector ? forms.vector : forms.scalar)(in, g0, g1, sums, chain);
   if (timing) {
     const double took =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -337,28 +348,15 @@ Simulation::BlockSums pair_pass(const ForceInputs<Vdw>& in, std::size_t b, std::
   return sums;
 }
 
-// The particle pass adds the pair losses of this many rows at a time.
-constexpr std::size_t kTermRun = 8;
-
 // The particle pass over slots [begin, end) of one block, into its `sums`: each particle's
 // force is its own entries' (summed by the pair loop) minus the slots naming it, plus its walls
-// and its weight; without energies, the block's pair losses are added up in entry order on
-// the way. kGroup: the list's grouping of the slots naming a particle (1, 2 or 4).
+// and its weight. kGroup: the list's grouping of the slots naming a particle (1, 2 or 4).
 template <class Vdw, bool kEnergy, std::size_t kGroup>
 void particle_pass(const ForceInputs<Vdw>& in, std::size_t begin, std::size_t end,
                    Simulation::BlockSums& block_sums) {
   const ForceInputs<Vdw> a = in;  // local copies: the byte stores below cannot alias them
   Simulation::BlockSums sums = block_sums;
-  std::size_t next_term = a.first[begin];  // of the pair losses in entry order (without energies)
   for (std::size_t i = begin; i < end; ++i) {
-    // The pair losses of the rows so far, every kTermRun particles (a chain of additions in
-    // entry order, which the work on the particles overlaps).
-    if (!kEnergy && ((i - begin) % kTermRun == 0 || i + 1 == end)) {
-      const std::size_t upto = a.first[i + 1 == end ? end : i];
-      double loss = sums.pair_loss;
-      for (; next_term < upto; ++next_term) loss += a.loss[a.entry_slot[next_term]];
-      sums.pair_loss = loss;
-    }
     // i's own entries, summed by the pair loop, then minus the slots naming i, in entry
     // order, in groups of kGroup; the padding names the padding slot, whose force is +0.0,
     // and x - (+0.0) is x for every x: the bits of the plain sum, no branch.
@@ -446,7 +444,9 @@ ForceInputs<Vdw> Simulation::force_inputs(const Vdw& vdw, Pass pass) {
 // The force evaluation, in two passes over fixed blocks of slots, fused block by block
 // (BlockSchedule::run):
 //   pairs:     per pair i < j the contact law (h < 0) or the van der Waals law (h >= 0)
-//              (pair_pass; the one pair loop of pair_kernel.hpp);
+//              (pair_pass; the one pair loop of pair_kernel.hpp); without energies, the
+//              block's pair losses in entry order along the pair loop of the next block on the
+//              thread (LossChain), after its own for a thread's last;
 //   particles: each particle's force, walls and gravity (particle_pass), its second half
 //              kick, and the next step's first half kick and drift (into next_: the pair loop
 //              of other blocks still reads x and v~).
@@ -461,9 +461,13 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   forms.trial = forms.timed ? evaluations_since_build_ : 0;
   const bool new_list = evaluations_since_build_++ == 0;
   const std::size_t groups = list_.groups();
-  auto pairs = [&](std::size_t b) {
+  // The pair losses of the block before on the thread along its pair loop (LossChain).
+  auto pairs = [&](std::size_t b, RunPlace place) {
     Block& block = blocks_[b];
-    block.sums = pair_pass(inputs, b, groups, forms, block.scalar_seconds, block.vector);
+    LossChain before = place.first ? LossChain{} : pair_losses<kEnergy>(inputs, b - 1);
+    block.sums = pair_pass(inputs, b, groups, forms, block.scalar_seconds, block.vector, before);
+    if (!place.first) blocks_[b - 1].pair_loss = before.sum;
+    if (place.last) block.pair_loss = pair_losses<kEnergy>(inputs, b).finish(inputs.loss);
   };
 
   State& s = state_;
@@ -491,6 +495,10 @@ void Simulation::evaluate_with(const Vdw& vdw, Pass pass) {
   };
 
   const PassTimes t = schedule_.run(list_, n, n >= kParallelMin, new_list, pairs, particles);
+  // The pair losses, kept aside (a waiting block's particle pass, on another thread, may have
+  // been writing its sums when they were done).
+  if (!kEnergy)
+    for (Block& block : blocks_) block.sums.pair_loss = block.pair_loss;
   // The wall time, shared out in proportion to the threads' time in each pass.
   const double pair_share = t.pairs + t.particles > 0 ? t.pairs / (t.pairs + t.particles) : 0.5;
   timers_.pairs += pair_share * t.wall, timers_.particles += (1.0 - pair_share) * t.wall;

@@ -117,6 +117,7 @@ class Simulation {
   struct alignas(64) Block {
     BlockSums sums;
     double moved = 0;           // largest squared displacement since the last neighbour build
+    double pair_loss = 0;       // without energies: its pair losses, from its LossChain
     double scalar_seconds = 0;  // of its scalar pair-loop trial
     std::uint8_t vector = 0;    // the vector form of the pair loop is faster
   };
