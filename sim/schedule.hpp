@@ -49,7 +49,9 @@ class BlockSchedule {
   // before) and the last few of the last run (named across the periodic ends of x by the
   // first run). A waiting block is taken after its own run by the thread whose pairs it needs
   // last, when those are done, as they almost always are by then; the rest wait for all
-  // pairs. `new_list`: the list was rebuilt since the last run (the plan is made again).
+  // pairs (as do those of a run that another thread took over: parallel_for gives a late
+  // thread's run to one done with its own). `new_list`: the list was rebuilt since the last
+  // run (the plan is made again).
   //
   // `place` (RunPlace) lets the pair pass carry a tail of block b - 1's work along block b's
   // (the pair losses: LossChain in pair_kernel.hpp), ending it at a run's last block.

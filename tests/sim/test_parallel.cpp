@@ -1,9 +1,12 @@
-// parallel_for: every index once, on the threads asked for, from several calling threads, and
-// an exception on the calling thread's share comes back after the workers are done.
+// parallel_for: every index once, on at most the threads asked for, the calling thread's share
+// on it, a late worker's items taken by the others, from several calling threads, and an
+// exception on the calling thread's share comes back after the workers are done.
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -25,32 +28,40 @@ TEST(Parallel, EveryIndexOnceForAnyCountAndThreadCount) {
         by[k] = std::this_thread::get_id();
       });
       for (std::size_t k = 0; k < count; ++k) ASSERT_EQ(visits[k].load(), 1) << "k = " << k << ", " << threads << " threads";
-      // As many threads as asked for (at most one per index), in contiguous ranges.
+      // At most as many threads as asked for (and one per index; fewer where a worker came
+      // late and the others took its items), the calling thread's share on it.
       std::set<std::thread::id> ids(by.begin(), by.end());
-      EXPECT_EQ(ids.size(), std::min<std::size_t>(count, std::size_t(threads))) << count << " on " << threads;
-      std::size_t changes = 0;
-      for (std::size_t k = 1; k < count; ++k) changes += by[k] != by[k - 1];
-      if (count > 0) {
-        EXPECT_EQ(changes + 1, ids.size()) << "each thread's indices are contiguous";
-      }
+      EXPECT_LE(ids.size(), std::min<std::size_t>(count, std::size_t(threads))) << count << " on " << threads;
+      for (std::size_t k = 0; k < count / std::size_t(threads); ++k)
+        EXPECT_EQ(by[k], std::this_thread::get_id()) << "k = " << k << ", the calling thread's share";
     }
   }
   omp_set_num_threads(2);
 }
 
-TEST(Parallel, IndexEqualsThreadWhenCountEqualsThreads) {
+TEST(Parallel, IndexZeroOnTheCallingThreadWhenCountEqualsThreads) {
   omp_set_num_threads(3);
-  std::vector<std::thread::id> by(3);
   for (int rep = 0; rep < 100; ++rep) {
     std::vector<std::thread::id> now(3);
     parallel_for(3, true, [&](std::size_t k) { now[k] = std::this_thread::get_id(); });
     EXPECT_EQ(now[0], std::this_thread::get_id()) << "index 0 runs on the calling thread";
-    if (rep > 0) {
-      EXPECT_EQ(now, by) << "the same thread for the same index, loop after loop";
-    }
-    by = now;
   }
   omp_set_num_threads(2);
+}
+
+// A worker held up in its items (here: 20 ms each; on a busy machine, its core taken by
+// another process) does not hold the loop up: the calling thread, done with its own share,
+// takes the items the worker has not claimed.
+TEST(Parallel, ALateWorkersItemsAreTakenByTheCaller) {
+  omp_set_num_threads(2);
+  const std::thread::id caller = std::this_thread::get_id();
+  std::vector<std::thread::id> by(8);
+  parallel_for(8, true, [&](std::size_t k) {
+    by[k] = std::this_thread::get_id();
+    if (by[k] != caller) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  });
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(by[k], caller) << "k = " << k;
+  EXPECT_GT(std::count(by.begin() + 4, by.end(), caller), 0) << "the worker's share, partly taken by the caller";
 }
 
 TEST(Parallel, NotParallelRunsInline) {
