@@ -13,3 +13,7 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_link_libraries(layout_probe PRIVATE vdwgran_sim)
   target_compile_definitions(layout_probe PRIVATE VDWGRAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# Issue 20: how long the neighbour list stays exactly valid against the half-skin trigger.
+add_executable(list_lifetime list_lifetime.cpp)
+target_link_libraries(list_lifetime PRIVATE vdwgran_sim)
+target_compile_definitions(list_lifetime PRIVATE VDWGRAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
