@@ -42,8 +42,8 @@ int neighbour_cells(int c, int n, int out[3]) {
 // as PeriodicBox::wrap_delta_select, then dx dx + dy dy + dz dz < rc2): the same list. The
 // caller's runs start past i, so every j is a partner j > i.
 [[gnu::target("avx512f,avx512dq,avx512vl,avx512bw")]] std::size_t scan_slots_avx512(
-    std::uint32_t j0, std::uint32_t j1, double xi, double yi, double zi, const double* x, const double* y,
-    const double* z, double lx, double ly, double rc2, std::uint32_t* out) {
+    std::uint32_t j0, std::uint32_t j1, double xi, double yi, double zi, const double* x,
+    const double* y, const double* z, double lx, double ly, double rc2, std::uint32_t* out) {
   const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
   const __m512d vlx = _mm512_set1_pd(lx), vly = _mm512_set1_pd(ly), vrc2 = _mm512_set1_pd(rc2);
   const __m512d hx = _mm512_set1_pd(0.5 * lx), hy = _mm512_set1_pd(0.5 * ly);
@@ -61,9 +61,11 @@ int neighbour_cells(int c, int n, int out[3]) {
     const __m512d dx = _mm512_mask_add_pd(ux, _mm512_cmp_pd_mask(rx, nhx, _CMP_LT_OQ), ux, vlx);
     const __m512d uy = _mm512_mask_sub_pd(ry, _mm512_cmp_pd_mask(ry, hy, _CMP_GT_OQ), ry, vly);
     const __m512d dy = _mm512_mask_add_pd(uy, _mm512_cmp_pd_mask(ry, nhy, _CMP_LT_OQ), uy, vly);
-    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __m512d r2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
     const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, r2, vrc2, _CMP_LT_OQ);
-    _mm256_mask_compressstoreu_epi32(out + kept, keep, _mm256_add_epi32(_mm256_set1_epi32(int(j)), lanes));
+    _mm256_mask_compressstoreu_epi32(out + kept, keep,
+                                     _mm256_add_epi32(_mm256_set1_epi32(int(j)), lanes));
     kept += std::size_t(__builtin_popcount(keep));
   }
   return kept;
@@ -180,8 +182,9 @@ void NeighbourList::build_rows(const State& s, bool in_sorted_order) {
     for (int m = 0; m < scans; ++m) {
 #if defined(__x86_64__)
       if (in_cell_order && avx512) {  // member p is slot p: each run is a range of slots
-        kept += scan_slots_avx512(std::uint32_t(run_lo[m] - members.data()), std::uint32_t(run_hi[m] - members.data()),
-                                  xi, yi, zi, x, y, z, lx, ly, rc2, row + kept);
+        kept += scan_slots_avx512(std::uint32_t(run_lo[m] - members.data()),
+                                  std::uint32_t(run_hi[m] - members.data()), xi, yi, zi, x, y, z,
+                                  lx, ly, rc2, row + kept);
         continue;
       }
 #endif
@@ -265,7 +268,8 @@ void NeighbourList::build_transposed() {
     for (std::uint32_t k = 0; k <= longest; ++k) at[k + 1] += at[k];
     for (std::size_t i = begin; i < end; ++i) member_[begin + at[longest - count(i)]++] = i;
     for (std::size_t g = begin / kLanes; g < (end + kLanes - 1) / kLanes; ++g) {
-      for (std::size_t l = live_lanes(g); l < kLanes; ++l) member_[kLanes * g + l] = member_[kLanes * g];
+      for (std::size_t l = live_lanes(g); l < kLanes; ++l)
+        member_[kLanes * g + l] = member_[kLanes * g];
       column_first_[g + 1] = count(member_[kLanes * g]);
     }
   });
@@ -295,12 +299,15 @@ void NeighbourList::build_transposed() {
   // padding slot; the blocks each block's forces need, from the owners of those entries (the
   // rows in increasing order: each block's list comes out sorted).
   const std::size_t forced = forced_group();
-  const std::size_t group = named_group_ = forced ? forced : list_.size() >= n && list_.size() < 3 * n ? 4 : 2;
+  const std::size_t group = named_group_ = forced                                      ? forced
+                                           : list_.size() >= n && list_.size() < 3 * n ? 4
+                                                                                       : 2;
   std::vector<std::uint32_t> named_count(n, 0);
   for (std::uint32_t j : list_) ++named_count[j];
   named_offset_.assign(n + 1, 0);
   for (std::size_t j = 0; j < n; ++j)
-    named_offset_[j + 1] = std::uint32_t(named_offset_[j] + (named_count[j] + group - 1) / group * group);
+    named_offset_[j + 1] =
+        std::uint32_t(named_offset_[j] + (named_count[j] + group - 1) / group * group);
   named_.assign(named_offset_[n], padding_slot());
   std::vector<std::uint32_t> fill(named_offset_.begin(), named_offset_.end() - 1);
   std::vector<std::vector<std::uint32_t>> needs(nblocks);
@@ -327,7 +334,8 @@ void NeighbourList::build_transposed() {
 
 std::vector<std::uint8_t> NeighbourList::contact_states() const {
   std::vector<std::uint8_t> states(list_.size());
-  for (std::size_t e = 0; e < list_.size(); ++e) states[e] = std::uint8_t(slot_state_[entry_slot_[e]]);
+  for (std::size_t e = 0; e < list_.size(); ++e)
+    states[e] = std::uint8_t(slot_state_[entry_slot_[e]]);
   return states;
 }
 

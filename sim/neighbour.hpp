@@ -28,13 +28,15 @@ struct PeriodicBox {
   template <class R>
   static R wrap_delta_select(R d, double l) {
     const R side = splat<R>(l);
-    return (d - (d > splat<R>(0.5 * l) ? side : splat<R>(0.0))) + (d < splat<R>(-0.5 * l) ? side : splat<R>(-0.0));
+    return (d - (d > splat<R>(0.5 * l) ? side : splat<R>(0.0))) +
+           (d < splat<R>(-0.5 * l) ? side : splat<R>(-0.0));
   }
 };
 
 class NeighbourList {
  public:
-  NeighbourList(PeriodicBox box, double reach, double skin) : box_(box), reach_(reach), skin_(skin) {}
+  NeighbourList(PeriodicBox box, double reach, double skin)
+      : box_(box), reach_(reach), skin_(skin) {}
 
   // The storage order that walks the cells (x, then y, then z) with particles by slot within a
   // cell: new slot i takes old slot order[i]. Neighbours then sit close in memory, and a run
@@ -50,7 +52,8 @@ class NeighbourList {
   // from that sort instead of sorting again).
   void build(const State& s, const std::vector<std::uint32_t>* order = nullptr);
 
-  std::size_t first(std::size_t i) const { return offset_[i]; }  // entries of i: [first(i), first(i+1))
+  // The entries of i: [first(i), first(i + 1)).
+  std::size_t first(std::size_t i) const { return offset_[i]; }
   std::uint32_t count(std::size_t i) const { return offset_[i + 1] - offset_[i]; }
   std::uint32_t partner(std::size_t e) const { return list_[e]; }
   std::size_t entries() const { return list_.size(); }
@@ -87,7 +90,9 @@ class NeighbourList {
   const std::uint32_t* column_firsts() const { return column_first_.data(); }
   const std::uint64_t* slot_partners() const { return slot_partner_.data(); }
   const std::uint32_t* first_slots() const { return first_slot_.data(); }
-  std::size_t slot_of_entry(std::size_t i, std::size_t e) const { return first_slot_[i] + kLanes * (e - offset_[i]); }
+  std::size_t slot_of_entry(std::size_t i, std::size_t e) const {
+    return first_slot_[i] + kLanes * (e - offset_[i]);
+  }
   // The same for every entry at once, for loops over entries in order.
   const std::uint32_t* entry_slots() const { return entry_slot_.data(); }
   // The named slots in groups of fixed length (a particle is named by 0 to 7 entries at
@@ -111,8 +116,12 @@ class NeighbourList {
   // The blocks (of kSumBlock slots) whose pairs the forces on block b need, in increasing
   // order: b itself and every block that owns an entry naming a particle of b (all <= b: an
   // entry's owner is its lower slot). The forces on b are complete once their pairs are.
-  const std::uint32_t* needed_blocks_begin(std::size_t b) const { return needed_.data() + needed_offset_[b]; }
-  const std::uint32_t* needed_blocks_end(std::size_t b) const { return needed_.data() + needed_offset_[b + 1]; }
+  const std::uint32_t* needed_blocks_begin(std::size_t b) const {
+    return needed_.data() + needed_offset_[b];
+  }
+  const std::uint32_t* needed_blocks_end(std::size_t b) const {
+    return needed_.data() + needed_offset_[b + 1];
+  }
   std::size_t first_owner_block(std::size_t b) const { return needed_[needed_offset_[b]]; }
   // Each listed pair's ContactState after the last force evaluation (separated, touching, or
   // near: touched and not yet past the gap), per row entry, for the collision counts; carried
@@ -130,7 +139,8 @@ class NeighbourList {
   const std::vector<double>& reference_y() const { return ref_y_; }
   const std::vector<double>& reference_z() const { return ref_z_; }
   // Restores a list from saved reference positions and contact states (resume).
-  void restore(const State& reference, const std::vector<std::uint8_t>& contact_states, long builds);
+  void restore(const State& reference, const std::vector<std::uint8_t>& contact_states,
+               long builds);
 
   // Cells of side >= reach + skin over x in [0, Lx), y in [0, Ly), z over the particles' span.
   struct Grid {

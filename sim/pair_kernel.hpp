@@ -180,11 +180,14 @@ struct PairSlots {
         const std::size_t l = kWidth * vector;
         const std::uint64_t* const m = member + l;
         const R zero = splat<R>(0.0);
-        Own own{gather_lanes<R>(a.x, m),   gather_lanes<R>(a.y, m),   gather_lanes<R>(a.z, m),
+        // Own's groups, a line each.
+        // clang-format off
+        Own own{gather_lanes<R>(a.x, m), gather_lanes<R>(a.y, m), gather_lanes<R>(a.z, m),
                 gather_lanes<R>(a.pvx, m), gather_lanes<R>(a.pvy, m), gather_lanes<R>(a.pvz, m),
-                load_lanes<Word>(m),       zero,                      zero,
-                zero,                      splat<R>(sums.max_overlap), Word{},
-                Word{}};
+                load_lanes<Word>(m),
+                zero, zero, zero, splat<R>(sums.max_overlap),
+                Word{}, Word{}};
+        // clang-format on
         for (std::size_t col = a.column_first[g]; col < a.column_first[g + 1]; ++col) {
           eval(a, kLanes * col + l, own);
           terms.add(a.loss, share);
