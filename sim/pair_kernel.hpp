@@ -43,9 +43,9 @@ struct ForceInputs {
 // A chain of additions in a fixed order carried along a pair loop: the pair losses of an
 // earlier block, in entry order (rows in slot order, each in list order), which must be added
 // one after the other (the order of the row-wise loop: the same bits) and so cost the latency
-// of an addition each, however fast the CPU adds. Alone (in the particle pass, as they once
-// were) they took a tenth of the step in the coexistence bench state; spread over the groups
-// of the next block's pair loop, which is bound by its throughput, its arithmetic hides them.
+// of an addition each, however fast the CPU adds. Alone, in the particle pass, such a chain
+// stalls the pass on that latency; spread over the groups of the next block's pair loop, which
+// is bound by its throughput, the loop's arithmetic hides it.
 // The terms are loss[slot[0]], loss[slot[1]], ... loss[slot[left - 1]]; `sum` starts at the
 // block's +0.0 and ends as its pair loss.
 struct LossChain {
