@@ -13,8 +13,9 @@ DEBIAN_PACKAGES := cmake g++ make git pkg-config libeigen3-dev libhdf5-dev libgs
   libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-h5py python3-matplotlib \
   python3-numpy python3-scipy hdf5-tools clang-14 libclang-rt-14-dev python3-ase python3-mdanalysis
 
-# What `make test` needs beyond the build: a one-node Slurm for slurm.smoke (tests/slurm/).
-TEST_PACKAGES := slurm-wlm munge
+# What `make test` needs beyond the build: a one-node Slurm for slurm.smoke (tests/slurm/),
+# clang-format for style.clang_format (tests/style/).
+TEST_PACKAGES := slurm-wlm munge clang-format-14
 
 .PHONY: all deps test-deps build test demo help clean bench bench-peer peer-deps speed-vs-error
 all: build

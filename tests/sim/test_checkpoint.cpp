@@ -26,10 +26,12 @@ namespace fs = std::filesystem;
 // 600 particles with the shifted vdW law: clusters form, the list is rebuilt every ~100 steps.
 const char* kGas =
     "[particles]\ncount = 600\n[box]\nsize_d = [20.0, 10.0, 12.0]\n[drive]\namplitude_d = 0.45\n"
-    "[run]\nseed = 5\nsteps = 3000\nthermo_every = 100\nsnapshot_every = 500\ncheckpoint_every = 700\n";
+    "[run]\nseed = 5\nsteps = 3000\nthermo_every = 100\nsnapshot_every = 500\ncheckpoint_every = "
+    "700\n";
 
 fs::path scratch(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("vdwgran-test-checkpoint-" + std::to_string(::getpid())) / name;
+  fs::path p =
+      fs::temp_directory_path() / ("vdwgran-test-checkpoint-" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   fs::create_directories(p.parent_path());
   return p;
@@ -40,7 +42,8 @@ void expect_same_state(const Simulation& a, const Simulation& b) {
   const State &s = a.state(), &t = b.state();
   ASSERT_EQ(s.step, t.step);
   EXPECT_EQ(s.id, t.id);
-  for (auto m : {&State::x, &State::y, &State::z, &State::vx, &State::vy, &State::vz, &State::fx, &State::fy, &State::fz})
+  for (auto m : {&State::x, &State::y, &State::z, &State::vx, &State::vy, &State::vz, &State::fx,
+                 &State::fy, &State::fz})
     EXPECT_EQ(0, std::memcmp((s.*m).data(), (t.*m).data(), s.size() * sizeof(double)));
   EXPECT_EQ(s.wall_touching, t.wall_touching);
   EXPECT_EQ(0, std::memcmp(&s.books, &t.books, sizeof(Books)));
@@ -181,14 +184,16 @@ Outcome uninterrupted(const Scene& scene) {
   RunOptions o;
   o.directory = dir.string();
   o.progress = false;
-  Outcome out{run_in_directory(scene, o).state_hash, trajectory_fingerprint((dir / "traj.h5").string())};
+  Outcome out{run_in_directory(scene, o).state_hash,
+              trajectory_fingerprint((dir / "traj.h5").string())};
   return out;
 }
 
 long count_events(const fs::path& dir, const std::string& kind) {
   std::ifstream in(dir / "events.jsonl");
   long n = 0;
-  for (std::string line; std::getline(in, line);) n += line.find("\"event\":\"" + kind + "\"") != std::string::npos;
+  for (std::string line; std::getline(in, line);)
+    n += line.find("\"event\":\"" + kind + "\"") != std::string::npos;
   return n;
 }
 
@@ -201,7 +206,8 @@ TEST(Resume, StoppedAtRandomStepsEndsBitIdentical) {
     const fs::path dir = scratch("stopped-" + std::to_string(trial));
     // Stops at 2-4 random steps (thermo, frame and checkpoint steps included by chance).
     std::vector<long> stops;
-    for (int k = 0, n = 2 + int(rng() % 3); k < n; ++k) stops.push_back(1 + long(rng() % (scene.steps - 1)));
+    for (int k = 0, n = 2 + int(rng() % 3); k < n; ++k)
+      stops.push_back(1 + long(rng() % (scene.steps - 1)));
     stops.push_back(500);  // a frame step
     std::sort(stops.begin(), stops.end());
     stops.erase(std::unique(stops.begin(), stops.end()), stops.end());

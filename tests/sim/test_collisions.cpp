@@ -31,9 +31,10 @@ double measured_wall_restitution(double v, double restitution, double dt) {
 // Two particles on the x axis, approaching at relative speed 2v, vdW as given.
 std::string pair_scene(double v, double restitution, const std::string& vdw, double dt) {
   return "[box]\nsize_d = [12.0, 5.0, 5.0]\n[contact]\nrestitution = " + num(restitution) +
-         "\n[vdw]\nmodel = \"" + vdw + "\"\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n" +
-         "positions_d = [[4.0, 2.5, 2.5], [5.5, 2.5, 2.5]]\nvelocities = [[" + num(v) + ", 0, 0], [" +
-         num(-v) + ", 0, 0]]\n[run]\ndt = " + num(dt) + "\n";
+         "\n[vdw]\nmodel = \"" + vdw +
+         "\"\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\n" +
+         "positions_d = [[4.0, 2.5, 2.5], [5.5, 2.5, 2.5]]\nvelocities = [[" + num(v) +
+         ", 0, 0], [" + num(-v) + ", 0, 0]]\n[run]\ndt = " + num(dt) + "\n";
 }
 
 TEST(Collisions, PairRestitutionAtPaperTimeStep) {
@@ -55,7 +56,8 @@ TEST(Collisions, ElasticPairReturnsTheSpeed) {
 
 TEST(Collisions, PairRestitutionIndependentOfSpeed) {
   // A linear spring-dashpot has a speed-independent restitution.
-  EXPECT_NEAR(measured_pair_restitution(0.001, 0.9, 1e-6), measured_pair_restitution(0.05, 0.9, 1e-6), 2e-3);
+  EXPECT_NEAR(measured_pair_restitution(0.001, 0.9, 1e-6),
+              measured_pair_restitution(0.05, 0.9, 1e-6), 2e-3);
 }
 
 TEST(Collisions, WallRestitutionAtPaperTimeStep) {
@@ -97,7 +99,8 @@ TEST(Collisions, CaptureSpeedPhaseAndBracket) {
   const double v0 = measured_capture_speed(p, 0.02);
   EXPECT_DOUBLE_EQ(measured_capture_speed(p, 0.02, 1.0), v0);
   EXPECT_NEAR(measured_capture_speed(p, 0.02, 0.0, 0.8 * v0, 1.25 * v0), v0, 0.03 * v0);
-  EXPECT_TRUE(std::isnan(measured_capture_speed(p, 0.02, 0.0, 1.5 * v0, 2.0 * v0)));  // bracket misses it
+  EXPECT_TRUE(
+      std::isnan(measured_capture_speed(p, 0.02, 0.0, 1.5 * v0, 2.0 * v0)));  // bracket misses it
 }
 
 TEST(Collisions, EnergyBalanceProbeSeeds) {
@@ -129,8 +132,10 @@ TEST(Collisions, MeasuredCaptureSpeedNearTheEstimate) {
   // real collisions: same order, within 30%.
   ProbeSettings p;
   p.vdw_model = "shifted";
-  const double measured = measured_capture_speed(p, 0.02), estimate = derive(test::scene("")).capture_speed;
-  EXPECT_NEAR(measured, estimate, 0.3 * estimate) << "measured " << measured << " estimate " << estimate;
+  const double measured = measured_capture_speed(p, 0.02),
+               estimate = derive(test::scene("")).capture_speed;
+  EXPECT_NEAR(measured, estimate, 0.3 * estimate)
+      << "measured " << measured << " estimate " << estimate;
   RecordProperty("capture_speed_measured", num(measured));
 }
 
@@ -143,8 +148,10 @@ TEST(Collisions, SlowPairIsCapturedFastPairEscapes) {
     Simulation sim(test::scene(pair_scene(v, 0.9, "shifted", 1e-6)));
     for (int k = 0; k < 200000; ++k) sim.step(false);
     double gap = test::particle(sim, 1).x - test::particle(sim, 0).x - d;
-    if (factor < 1) EXPECT_LT(gap, 0.25 * d) << "relative speed " << 2 * v;
-    else EXPECT_GT(gap, 0.25 * d) << "relative speed " << 2 * v;
+    if (factor < 1)
+      EXPECT_LT(gap, 0.25 * d) << "relative speed " << 2 * v;
+    else
+      EXPECT_GT(gap, 0.25 * d) << "relative speed " << 2 * v;
   }
 }
 

@@ -79,17 +79,22 @@ TEST(Determinism, ForcesAreTheRowWiseSumsOfThePairLaws) {
     x += ix ? spacing : 0.0;
     for (int iy = 0; iy < 6; ++iy)
       for (int iz = 0; iz < 6; ++iz, ++placed) {
-        auto shake = [&](int axis) { return 0.03 * (2.0 * std::fmod(0.6180339887 * (3 * placed + axis + 1), 1.0) - 1.0); };
-        pos << (placed ? "," : "") << "[" << test::num(x + shake(0)) << ", " << test::num(0.6 + iy * spacing + shake(1))
-            << ", " << test::num(1.0 + iz * spacing + shake(2)) << "]";
-        vel << (placed ? "," : "") << "[" << test::num(0.01 * shake(2)) << ", " << test::num(0.01 * shake(0)) << ", "
-            << test::num(0.01 * shake(1)) << "]";
+        auto shake = [&](int axis) {
+          return 0.03 * (2.0 * std::fmod(0.6180339887 * (3 * placed + axis + 1), 1.0) - 1.0);
+        };
+        pos << (placed ? "," : "") << "[" << test::num(x + shake(0)) << ", "
+            << test::num(0.6 + iy * spacing + shake(1)) << ", "
+            << test::num(1.0 + iz * spacing + shake(2)) << "]";
+        vel << (placed ? "," : "") << "[" << test::num(0.01 * shake(2)) << ", "
+            << test::num(0.01 * shake(0)) << ", " << test::num(0.01 * shake(1)) << "]";
       }
   }
-  const std::string text = "[box]\nsize_d = [16.0, 8.0, 9.0]\n[drive]\namplitude_d = 0.3\ngravity = 9.81\n"
-                           "[init]\nmode = \"explicit\"\npositions_d = [" + pos.str() + "]\nvelocities = [" +
-                           vel.str() + "]\n";
-  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic};
+  const std::string text =
+      "[box]\nsize_d = [16.0, 8.0, 9.0]\n[drive]\namplitude_d = 0.3\ngravity = 9.81\n"
+      "[init]\nmode = \"explicit\"\npositions_d = [" +
+      pos.str() + "]\nvelocities = [" + vel.str() + "]\n";
+  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline,
+                                   PairKernel::automatic};
   if (cpu_has_avx2()) forms.push_back(PairKernel::vector_avx2);
   if (cpu_has_avx512()) forms.push_back(PairKernel::vector_avx512);
   for (PairKernel form : forms) {
@@ -100,7 +105,8 @@ TEST(Determinism, ForcesAreTheRowWiseSumsOfThePairLaws) {
     const NeighbourList& list = sim.neighbours();
     const Derived& d = sim.derived();
     const std::size_t n = s.size();
-    std::vector<double> fx(n, 0.0), fy(n, 0.0), fz(n, 0.0), ex(list.entries()), ey(list.entries()), ez(list.entries());
+    std::vector<double> fx(n, 0.0), fy(n, 0.0), fz(n, 0.0), ex(list.entries()), ey(list.entries()),
+        ez(list.entries());
     long touching = 0, attracting = 0, beyond = 0;
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t e = list.first(i); e < list.first(i + 1); ++e) {
@@ -116,13 +122,16 @@ TEST(Determinism, ForcesAreTheRowWiseSumsOfThePairLaws) {
         }
         const double r = std::sqrt(r2), inv = 1.0 / r, h = r - d.diameter;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double vn = (s.vx[j] - s.vx[i]) * nx + (s.vy[j] - s.vy[i]) * ny + (s.vz[j] - s.vz[i]) * nz;
-        const double f = h < 0.0 ? d.contact.eval(-h, vn).force : std::get<VdwShifted>(d.vdw).eval(h).force;
+        const double vn =
+            (s.vx[j] - s.vx[i]) * nx + (s.vy[j] - s.vy[i]) * ny + (s.vz[j] - s.vz[i]) * nz;
+        const double f =
+            h < 0.0 ? d.contact.eval(-h, vn).force : std::get<VdwShifted>(d.vdw).eval(h).force;
         touching += h < 0.0, attracting += h >= 0.0 && f > 0.0;
         ex[e] = f * nx, ey[e] = f * ny, ez[e] = f * nz;
       }
     for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t e = list.first(i); e < list.first(i + 1); ++e) fx[i] += ex[e], fy[i] += ey[e], fz[i] += ez[e];
+      for (std::size_t e = list.first(i); e < list.first(i + 1); ++e)
+        fx[i] += ex[e], fy[i] += ey[e], fz[i] += ez[e];
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t e = 0; e < list.entries(); ++e)  // the entries naming i, in entry order
         if (list.partner(e) == i) fx[i] -= ex[e], fy[i] -= ey[e], fz[i] -= ez[e];
@@ -131,7 +140,8 @@ TEST(Determinism, ForcesAreTheRowWiseSumsOfThePairLaws) {
     for (std::size_t i = 0; i < n; ++i) {
       ASSERT_EQ(s.fx[i], fx[i]) << "particle " << i << ", form " << int(form);
       ASSERT_EQ(s.fy[i], fy[i]) << "particle " << i << ", form " << int(form);
-      if (s.z[i] < w.z_bottom + d.wall.radius || s.z[i] > w.z_top - d.wall.radius) continue;  // on a wall
+      if (s.z[i] < w.z_bottom + d.wall.radius || s.z[i] > w.z_top - d.wall.radius)
+        continue;  // on a wall
       ASSERT_EQ(s.fz[i], fz[i] + (0.0 - weight)) << "particle " << i << ", form " << int(form);
     }
     EXPECT_GT(touching, 100);
@@ -149,8 +159,8 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
   const char* dense =
       "[particles]\ncount = 1700\n[box]\nsize_d = [16.0, 12.0, 14.0]\n[drive]\namplitude_d = 0.45\n"
       "[run]\nseed = 5\n";
-  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline, PairKernel::automatic,
-                                   PairKernel::timed_baseline};
+  std::vector<PairKernel> forms = {PairKernel::scalar, PairKernel::vector_baseline,
+                                   PairKernel::automatic, PairKernel::timed_baseline};
   if (cpu_has_avx2()) forms.push_back(PairKernel::vector_avx2);
   if (cpu_has_avx512()) forms.push_back(PairKernel::vector_avx512);
   for (const char* text : {kScene, dense}) {
@@ -172,7 +182,8 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
       states.push_back(sim.neighbours().contact_states());
     }
     set_pair_kernel(PairKernel::automatic);
-    EXPECT_GT(std::count(states[0].begin(), states[0].end(), kNear), 0) << "the scene must have near pairs";
+    EXPECT_GT(std::count(states[0].begin(), states[0].end(), kNear), 0)
+        << "the scene must have near pairs";
     for (std::size_t f = 1; f < forms.size(); ++f) {
       EXPECT_EQ(hashes[0], hashes[f]) << "form " << f;
       EXPECT_EQ(counts[0], counts[f]) << "form " << f;
@@ -183,9 +194,7 @@ TEST(Determinism, PairLoopFormsGiveTheSameBits) {
 
 // The golden hash pins the trajectory: it changes only when the physics or the numerics
 // change on purpose (then update it here and say why in the commit).
-TEST(Regression, GoldenStateHash) {
-  EXPECT_EQ(hash_after(2, 2000), "13c3347a66127435");
-}
+TEST(Regression, GoldenStateHash) { EXPECT_EQ(hash_after(2, 2000), "13c3347a66127435"); }
 
 }  // namespace
 }  // namespace vdwgran

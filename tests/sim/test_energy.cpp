@@ -12,7 +12,8 @@ namespace {
 
 // A few hundred particles in a 10 x 10 x 10 d box (phi = 0.2: N = 382).
 const char* kGas =
-    "[particles]\nfilling_fraction = 0.2\n[box]\nsize_d = [10.0, 10.0, 10.0]\n[init]\nspeed = 0.01\n"
+    "[particles]\nfilling_fraction = 0.2\n[box]\nsize_d = [10.0, 10.0, 10.0]\n[init]\nspeed = "
+    "0.01\n"
     "[run]\nseed = 7\n";
 
 double max_relative_drift(Simulation& sim, long steps, long every) {
@@ -31,11 +32,13 @@ double max_relative_drift(Simulation& sim, long steps, long every) {
 }
 
 TEST(Energy, ConservedWithoutDissipation) {
-  Simulation sim(test::scene(kGas, {"contact.restitution=1.0", "vdw.model=\"off\"", "drive.amplitude_d=0.0"}));
+  Simulation sim(
+      test::scene(kGas, {"contact.restitution=1.0", "vdw.model=\"off\"", "drive.amplitude_d=0.0"}));
   ASSERT_GT(sim.derived().n_particles, 300);
   double drift = max_relative_drift(sim, 10000, 100);
   Thermo t = sim.thermo();
-  std::printf("relative energy drift %.3g over 1e4 steps, %llu collisions\n", drift, (unsigned long long)t.collisions);
+  std::printf("relative energy drift %.3g over 1e4 steps, %llu collisions\n", drift,
+              (unsigned long long)t.collisions);
   EXPECT_GT(t.collisions, 300u);  // the test means something only if particles collide
   EXPECT_LT(drift, 1e-5) << "max |E - E0| / E0 over 1e4 steps";
   RecordProperty("energy_drift", std::to_string(drift));

@@ -20,20 +20,23 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("vdwgran-test-guards-" + std::to_string(::getpid())) / name;
+  fs::path p =
+      fs::temp_directory_path() / ("vdwgran-test-guards-" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   return p;
 }
 
 // Two particles in a 10 x 10 x 18.5 d box, explicit positions (d) and velocities (m/s).
-std::string two(const std::string& p0, const std::string& p1, const std::string& v0, const std::string& v1,
-                const std::string& extra = "") {
-  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[init]\nmode = \"explicit\"\npositions_d = [[" +
+std::string two(const std::string& p0, const std::string& p1, const std::string& v0,
+                const std::string& v1, const std::string& extra = "") {
+  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[init]\nmode = "
+         "\"explicit\"\npositions_d = [[" +
          p0 + "], [" + p1 + "]]\nvelocities = [[" + v0 + "], [" + v1 + "]]\n" + extra;
 }
 
 // Runs `toml` in a fresh directory; returns the SimulationError's message ("" if none).
-std::string run_until_stopped(const std::string& name, const std::string& toml, fs::path* out_dir = nullptr,
+std::string run_until_stopped(const std::string& name, const std::string& toml,
+                              fs::path* out_dir = nullptr,
                               const std::vector<std::array<double, 3>>& velocities = {}) {
   const fs::path dir = scratch(name);
   if (out_dir) *out_dir = dir;
@@ -52,7 +55,8 @@ std::string run_until_stopped(const std::string& name, const std::string& toml, 
 
 void expect_all(const std::string& msg, const std::vector<std::string>& fragments) {
   EXPECT_FALSE(msg.empty()) << "no guard fired";
-  for (const auto& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
+  for (const auto& f : fragments)
+    EXPECT_NE(msg.find(f), std::string::npos) << "'" << f << "' not in: " << msg;
 }
 
 // Exact binary fractions (d = 2^-14 m, dt = 2^-20 s, v = d/dt): both particles land on the
@@ -60,19 +64,20 @@ void expect_all(const std::string& msg, const std::vector<std::string>& fragment
 // a diameter per step, so the scene is given to the library directly.
 TEST(Guards, NotANumberNamesTheParticleAndQuantity) {
   fs::path dir;
-  const std::string msg = run_until_stopped(
-      "nan",
-      "[particles]\ndiameter = 6.103515625e-05\n" +
-          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
-              "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
-      &dir, {{64.0, 0.0, 0.0}, {-64.0, 0.0, 0.0}});
-  expect_all(msg, {"step 1 ", "particle 0", "not finite", "run.dt", "last good checkpoint is step 0"});
+  const std::string msg =
+      run_until_stopped("nan",
+                        "[particles]\ndiameter = 6.103515625e-05\n" +
+                            two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
+                                "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
+                        &dir, {{64.0, 0.0, 0.0}, {-64.0, 0.0, 0.0}});
+  expect_all(msg,
+             {"step 1 ", "particle 0", "not finite", "run.dt", "last good checkpoint is step 0"});
   // The last good checkpoint is there, readable, and passes the guards.
-  Scene scene = parse_scene_text(
-      "[particles]\ndiameter = 6.103515625e-05\n" +
-          two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
-              "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
-      "<test>");
+  Scene scene =
+      parse_scene_text("[particles]\ndiameter = 6.103515625e-05\n" +
+                           two("4.0, 5.0, 5.0", "6.0, 5.0, 5.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
+                               "[run]\ndt = 9.5367431640625e-07\nsteps = 50\nthermo_every = 1\n"),
+                       "<test>");
   scene.velocities = {{64.0, 0.0, 0.0}, {-64.0, 0.0, 0.0}};
   const Checkpoint c = read_checkpoint_file((dir / "checkpoint.h5").string());
   EXPECT_EQ(c.step(), 0);
@@ -91,7 +96,8 @@ TEST(Guards, WallOverlapBeyondTheBound) {
   const std::string msg = run_until_stopped(
       "wall-overlap", two("5.0, 5.0, 16.5", "5.0, 5.0, 10.0", "0.0, 0.0, 1.0", "0.0, 0.0, 0.0",
                           "[run]\nsteps = 400\nthermo_every = 10\n"));
-  expect_all(msg, {"particle 0 overlaps the top wall by", "beyond the physical bound 0.2 d", "vz = "});
+  expect_all(msg,
+             {"particle 0 overlaps the top wall by", "beyond the physical bound 0.2 d", "vz = "});
 }
 
 TEST(Guards, LeavingThroughAWall) {
@@ -106,10 +112,11 @@ TEST(Guards, LeavingThroughAWall) {
 }
 
 TEST(Guards, MovingMoreThanABoxLengthInAStep) {
-  const std::string msg = run_until_stopped(
-      "fast", two("4.0, 5.0, 5.0", "5.0, 5.0, 10.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
-                  "[run]\nsteps = 10\nthermo_every = 1\n"),
-      nullptr, {{1.0e4, 0.0, 0.0}, {0.0, 0.0, 0.0}});
+  const std::string msg =
+      run_until_stopped("fast",
+                        two("4.0, 5.0, 5.0", "5.0, 5.0, 10.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
+                            "[run]\nsteps = 10\nthermo_every = 1\n"),
+                        nullptr, {{1.0e4, 0.0, 0.0}, {0.0, 0.0, 0.0}});
   expect_all(msg, {"step 1 ", "particle 0 left the periodic box", "more than a box length"});
 }
 
@@ -118,13 +125,14 @@ TEST(Guards, PairOverlapBeyondTheBound) {
   const std::string msg = run_until_stopped(
       "pair-overlap", two("4.0, 5.0, 9.0", "5.5, 5.0, 9.0", "0.5, 0.0, 0.0", "-0.5, 0.0, 0.0",
                           "[run]\nsteps = 300\nthermo_every = 5\n"));
-  expect_all(msg, {"particles 0 and 1 overlap by", "beyond the physical bound 0.2 d", "relative speed"});
+  expect_all(msg,
+             {"particles 0 and 1 overlap by", "beyond the physical bound 0.2 d", "relative speed"});
 }
 
 TEST(Guards, OverlappingInitialStateIsAnInputError) {
   try {
-    run_until_stopped("initial", two("4.0, 5.0, 9.0", "4.5, 5.0, 9.0", "0.0, 0.0, 0.0", "0.0, 0.0, 0.0",
-                                     "[run]\nsteps = 10\n"));
+    run_until_stopped("initial", two("4.0, 5.0, 9.0", "4.5, 5.0, 9.0", "0.0, 0.0, 0.0",
+                                     "0.0, 0.0, 0.0", "[run]\nsteps = 10\n"));
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
     expect_all(e.what(), {"initial state is not valid", "particles 0 and 1 overlap by 0.5 d"});
@@ -136,7 +144,8 @@ TEST(Guards, BoundFollowsTheWell) {
   EXPECT_DOUBLE_EQ(guard_limits(normal).max_overlap, 0.2 * normal.diameter);
   const Derived printed = derive(test::scene("[vdw]\nshift_scale = \"paper-printed\"\n"));
   const double bound = guard_limits(printed).max_overlap / printed.diameter;
-  std::printf("overlap bound: %.3g d (shifted, default), %.3g d (paper-printed H_shift)\n", 0.2, bound);
+  std::printf("overlap bound: %.3g d (shifted, default), %.3g d (paper-printed H_shift)\n", 0.2,
+              bound);
   EXPECT_GT(bound, 0.4);
   EXPECT_LE(bound, 0.5);
 }

@@ -19,14 +19,15 @@ using test::num;
 
 // Two particles on the x axis at y = 5 d, z = 9 d (the box is 10 x 10 x 18.5 d).
 std::string pair_scene(double x0, double x1, double v0, double v1, const std::string& extra) {
-  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[init]\nmode = \"explicit\"\npositions_d = [[" + num(x0) +
-         ", 5.0, 9.0], [" + num(x1) + ", 5.0, 9.0]]\nvelocities = [[" + num(v0) + ", 0, 0], [" + num(v1) +
-         ", 0, 0]]\n" + extra;
+  return "[box]\nsize_d = [10.0, 10.0, 18.5]\n[init]\nmode = \"explicit\"\npositions_d = [[" +
+         num(x0) + ", 5.0, 9.0], [" + num(x1) + ", 5.0, 9.0]]\nvelocities = [[" + num(v0) +
+         ", 0, 0], [" + num(v1) + ", 0, 0]]\n" + extra;
 }
 
 double gap(const Simulation& sim) {  // h = |x1 - x0| - d
   const auto a = test::particle(sim, 0), b = test::particle(sim, 1);
-  return std::fabs(PeriodicBox::wrap_delta(b.x - a.x, sim.derived().box[0])) - sim.derived().diameter;
+  return std::fabs(PeriodicBox::wrap_delta(b.x - a.x, sim.derived().box[0])) -
+         sim.derived().diameter;
 }
 
 struct Collision {
@@ -37,8 +38,8 @@ struct Collision {
 // A head-on pair collision at relative speed v (vdW off), guards checked every step.
 Collision head_on(double v, double restitution, double dt = 1e-6) {
   Simulation sim(test::scene(pair_scene(4.0, 5.5, 0.5 * v, -0.5 * v,
-                                        "[vdw]\nmodel = \"off\"\n[contact]\nrestitution = " + num(restitution) +
-                                            "\n[run]\ndt = " + num(dt) + "\n")));
+                                        "[vdw]\nmodel = \"off\"\n[contact]\nrestitution = " +
+                                            num(restitution) + "\n[run]\ndt = " + num(dt) + "\n")));
   const GuardLimits limits = guard_limits(sim.derived());
   Collision c{0, 0, false};
   bool touched = false;
@@ -62,10 +63,12 @@ Collision head_on(double v, double restitution, double dt = 1e-6) {
 TEST(HardCases, CollisionAtHundredTimesTheWallSpeed) {
   const double wall = derive(test::scene("")).wall_peak_speed;  // 2 pi nu A, A = 0.46 d
   const Collision slow = head_on(10 * wall, 0.9), fast = head_on(100 * wall, 0.9);
-  std::printf("head-on at 10x the wall speed (%.3g m/s): restitution %.5f, max overlap %.3f d, guard %s\n",
-              10 * wall, slow.restitution, slow.max_overlap_d, slow.guard_fired ? "fired" : "silent");
-  std::printf("head-on at 100x the wall speed (%.3g m/s): restitution %.5f, max overlap %.3f d, guard %s\n",
-              100 * wall, fast.restitution, fast.max_overlap_d, fast.guard_fired ? "fired" : "silent");
+  std::printf(
+      "head-on at 10x the wall speed (%.3g m/s): restitution %.5f, max overlap %.3f d, guard %s\n",
+      10 * wall, slow.restitution, slow.max_overlap_d, slow.guard_fired ? "fired" : "silent");
+  std::printf(
+      "head-on at 100x the wall speed (%.3g m/s): restitution %.5f, max overlap %.3f d, guard %s\n",
+      100 * wall, fast.restitution, fast.max_overlap_d, fast.guard_fired ? "fired" : "silent");
   // The integration stays right (126 steps per contact whatever the speed: the spring is linear)...
   EXPECT_NEAR(slow.restitution, 0.9, 2e-3);
   EXPECT_NEAR(fast.restitution, 0.9, 2e-3);
@@ -81,9 +84,10 @@ TEST(HardCases, CollisionAtHundredTimesTheWallSpeed) {
 // from h_start to contact.
 double capture_energy_error(const std::string& vdw, double h_start_m, double dt) {
   const double d = 70e-6;
-  Simulation sim(test::scene(pair_scene(4.0, 5.0 + h_start_m / d, 0, 0,
-                                        vdw + "[contact]\nrestitution = 1.0\n[drive]\namplitude_d = 0.0\n[run]\ndt = " +
-                                            num(dt) + "\n")));
+  Simulation sim(test::scene(pair_scene(
+      4.0, 5.0 + h_start_m / d, 0, 0,
+      vdw + "[contact]\nrestitution = 1.0\n[drive]\namplitude_d = 0.0\n[run]\ndt = " + num(dt) +
+          "\n")));
   const double e0 = sim.thermo().kinetic_energy + sim.thermo().vdw_energy;
   const double released = sim.derived().well_depth + sim.thermo().vdw_energy;  // U(h_start) - U(0)
   double worst = 0;
@@ -100,7 +104,8 @@ double capture_energy_error(const std::string& vdw, double h_start_m, double dt)
 }
 
 TEST(HardCases, HamakerNearSaturationNeedsATinyStepTheShiftedLawDoesNot) {
-  const std::string hamaker = "[vdw]\nmodel = \"hamaker\"\n", shifted = "[vdw]\nmodel = \"shifted\"\n";
+  const std::string hamaker = "[vdw]\nmodel = \"hamaker\"\n",
+                    shifted = "[vdw]\nmodel = \"shifted\"\n";
   const double h_start = 20e-9;  // 20 h0: the pair reaches h0 at 1e-3 m/s and crosses it in ~1 us
   std::printf("capture from rest at h = 20 nm, max |E - E0| / (energy released):\n");
   const double dts[4] = {1e-6, 1e-7, 3e-8, 1e-8};
@@ -111,7 +116,7 @@ TEST(HardCases, HamakerNearSaturationNeedsATinyStepTheShiftedLawDoesNot) {
   }
   const double shifted_err = capture_energy_error(shifted, h_start, 1e-6);
   std::printf("  shifted  dt = 1e-06 s: %.3g\n", shifted_err);
-  EXPECT_GT(err[0], 0.1);   // the paper's dt is far too coarse for Eq. (3)...
+  EXPECT_GT(err[0], 0.1);    // the paper's dt is far too coarse for Eq. (3)...
   EXPECT_LT(err[2], 0.015);  // ... which needs ~3e-8 s for 1 % (the run warns above that)
   EXPECT_LT(err[3], 0.005);
   EXPECT_LT(shifted_err, 0.01);  // Eq. (4) is fine at the paper's dt
@@ -126,8 +131,10 @@ TEST(HardCases, SqueezedBetweenAWallAtPeakSpeedAndNeighbours) {
     positions += std::string(k ? ", " : "") + "[5.0, 5.0, " + num(0.5 + k) + "]";
     velocities += std::string(k ? ", " : "") + "[0.0, 0.0, " + num(k ? -v : 0.0) + "]";
   }
-  Simulation sim(test::scene("[box]\nsize_d = [10.0, 10.0, 18.5]\n[drive]\namplitude_d = 0.7\n[init]\nmode = "
-                             "\"explicit\"\npositions_d = [" + positions + "]\nvelocities = [" + velocities + "]\n"));
+  Simulation sim(
+      test::scene("[box]\nsize_d = [10.0, 10.0, 18.5]\n[drive]\namplitude_d = 0.7\n[init]\nmode = "
+                  "\"explicit\"\npositions_d = [" +
+                  positions + "]\nvelocities = [" + velocities + "]\n"));
   const GuardLimits limits = guard_limits(sim.derived());
   const std::uint64_t touching_at_start = sim.thermo().contacts;
   double worst_pair = 0, worst_wall = 0, worst_residual = 0;
@@ -138,17 +145,21 @@ TEST(HardCases, SqueezedBetweenAWallAtPeakSpeedAndNeighbours) {
     worst_pair = std::max(worst_pair, t.max_overlap_d);
     const auto p0 = test::particle(sim, 0);
     worst_wall = std::max(worst_wall, (0.5 * 70e-6 - (p0.z - t.wall_z)) / 70e-6);
-    worst_residual = std::max(worst_residual, std::fabs(t.balance_residual) / (t.wall_work + t.dissipated_energy + 1e-30));
+    worst_residual = std::max(worst_residual, std::fabs(t.balance_residual) /
+                                                  (t.wall_work + t.dissipated_energy + 1e-30));
   }
-  std::printf("squeeze at %.4g m/s: max pair overlap %.4f d, max wall overlap %.4f d, |residual| / (W + D) %.2g\n", v,
-              worst_pair, worst_wall, worst_residual);
+  std::printf(
+      "squeeze at %.4g m/s: max pair overlap %.4f d, max wall overlap %.4f d, |residual| / (W + D) "
+      "%.2g\n",
+      v, worst_pair, worst_wall, worst_residual);
   EXPECT_LT(worst_pair, 0.05);
   EXPECT_LT(worst_wall, 0.05);
   EXPECT_GT(worst_wall, 0.0);
   EXPECT_LT(worst_residual, 1e-3);
   // Each of the five pairs of the column touches: the pairs that touch at step 0 (spaced d
   // apart, some overlap by rounding) count no new contact; the rest count one each.
-  std::printf("pairs touching at step 0: %llu, collisions %llu\n", (unsigned long long)touching_at_start,
+  std::printf("pairs touching at step 0: %llu, collisions %llu\n",
+              (unsigned long long)touching_at_start,
               (unsigned long long)sim.state().books.collisions);
   EXPECT_EQ(touching_at_start + sim.state().books.collisions, 5u);
 }
@@ -163,10 +174,13 @@ std::string crystal_block(const std::string& extra) {
     for (int j = 0; j < 4; ++j)
       for (int k = 0; k < 4; ++k)
         for (const auto& b : basis)
-          positions += std::string(positions.empty() ? "" : ", ") + "[" + num((i + b[0] + 0.25) * a) + ", " +
-                       num((j + b[1] + 0.25) * a) + ", " + num(1.0 + (k + b[2]) * a) + "]";
-  return "[box]\nsize_d = [" + num(4 * a) + ", " + num(4 * a) + ", 7.0]\n[vdw]\nmodel = \"off\"\n[contact]\n"
-         "restitution = 1.0\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\npositions_d = [" +
+          positions += std::string(positions.empty() ? "" : ", ") + "[" +
+                       num((i + b[0] + 0.25) * a) + ", " + num((j + b[1] + 0.25) * a) + ", " +
+                       num(1.0 + (k + b[2]) * a) + "]";
+  return "[box]\nsize_d = [" + num(4 * a) + ", " + num(4 * a) +
+         ", 7.0]\n[vdw]\nmodel = \"off\"\n[contact]\n"
+         "restitution = 1.0\n[drive]\namplitude_d = 0.0\n[init]\nmode = \"explicit\"\npositions_d "
+         "= [" +
          positions + "]\n" + extra;
 }
 
@@ -182,7 +196,8 @@ BlockRun run_block(const Scene& scene, long steps) {
   for (long k = 0; k < steps; ++k) {
     sim.step(true);
     const Thermo t = sim.thermo();
-    r.energy_error = std::max(r.energy_error, std::fabs(t.kinetic_energy + t.contact_energy - e0) / e0);
+    r.energy_error =
+        std::max(r.energy_error, std::fabs(t.kinetic_energy + t.contact_energy - e0) / e0);
     try {
       check_physical_state(sim, limits);
     } catch (const SimulationError&) {
@@ -197,8 +212,9 @@ TEST(HardCases, DenseCrystalBlockManySimultaneousContacts) {
   Simulation sim(test::scene(crystal_block("")));
   EXPECT_EQ(sim.thermo().contacts, 1408u);
   const BlockRun r = run_block(test::scene(crystal_block("")), 3000);
-  std::printf("FCC block, 1408 contacts at step 0, dt = 1e-6 s: max |E - E0| / E0 = %.2g over 3000 steps\n",
-              r.energy_error);
+  std::printf(
+      "FCC block, 1408 contacts at step 0, dt = 1e-6 s: max |E - E0| / E0 = %.2g over 3000 steps\n",
+      r.energy_error);
   EXPECT_EQ(r.guard_step, -1);
   EXPECT_LT(r.energy_error, 1e-3);
 }
@@ -211,10 +227,14 @@ TEST(HardCases, TimeStepAtTheLimitAndJustAbove) {
   const Derived dv = derive(test::scene(""));
   const double limit = dv.contact_time_pair / 10, verlet = dv.dt_stability;
   const Collision at = head_on(0.02, 0.9, 0.999 * limit);
-  const BlockRun block = run_block(test::scene(crystal_block("[run]\ndt = " + num(0.999 * limit) + "\n")), 3000);
-  std::printf("dt limit t_c/10 = %.4g s (Verlet limit of a pair 2/omega_0 = %.4g s)\n", limit, verlet);
-  std::printf("  at 0.999 x limit: pair restitution %.4f (asked 0.9); FCC block max |dE|/E0 = %.3g, guard %s\n",
-              at.restitution, block.energy_error, block.guard_step < 0 ? "silent" : "fired");
+  const BlockRun block =
+      run_block(test::scene(crystal_block("[run]\ndt = " + num(0.999 * limit) + "\n")), 3000);
+  std::printf("dt limit t_c/10 = %.4g s (Verlet limit of a pair 2/omega_0 = %.4g s)\n", limit,
+              verlet);
+  std::printf(
+      "  at 0.999 x limit: pair restitution %.4f (asked 0.9); FCC block max |dE|/E0 = %.3g, guard "
+      "%s\n",
+      at.restitution, block.energy_error, block.guard_step < 0 ? "silent" : "fired");
   EXPECT_NEAR(at.restitution, 0.9, 0.05);
   EXPECT_EQ(block.guard_step, -1);
   EXPECT_LT(block.energy_error, 0.05);
@@ -229,8 +249,9 @@ TEST(HardCases, TimeStepAtTheLimitAndJustAbove) {
     Scene forced = test::scene(crystal_block(""));
     forced.dt = f * verlet;
     const BlockRun r = run_block(forced, 3000);
-    std::printf("  forced dt = %.2f x 2/omega_0: FCC block max |dE|/E0 = %.3g, guard %s at step %ld\n", f,
-                r.energy_error, r.guard_step < 0 ? "silent" : "fired", r.guard_step);
+    std::printf(
+        "  forced dt = %.2f x 2/omega_0: FCC block max |dE|/E0 = %.3g, guard %s at step %ld\n", f,
+        r.energy_error, r.guard_step < 0 ? "silent" : "fired", r.guard_step);
     if (f == 0.99) {
       EXPECT_GT(r.guard_step, 0);
     }
@@ -244,7 +265,8 @@ TEST(HardCases, WrapOfATinyNegativeCoordinateStaysInTheBox) {
   // Particle 0 drifts to y ~ -1e-23 m; particle 1 moves fast enough to force rebuilds.
   Simulation sim(test::scene(
       "[box]\nsize_d = [10.0, 10.0, 18.5]\n[vdw]\nmodel = \"off\"\n[init]\nmode = \"explicit\"\n"
-      "positions_d = [[5.0, 0.0, 5.0], [0.0, 5.0, 9.0]]\nvelocities = [[0, -1e-20, 0], [-0.05, 0, 0]]\n"
+      "positions_d = [[5.0, 0.0, 5.0], [0.0, 5.0, 9.0]]\nvelocities = [[0, -1e-20, 0], [-0.05, 0, "
+      "0]]\n"
       "[run]\ndt = 2e-6\n"));
   for (int k = 0; k < 200; ++k) ASSERT_NO_THROW(sim.step(false)) << "step " << k;
   EXPECT_GE(sim.neighbours().builds(), 3);

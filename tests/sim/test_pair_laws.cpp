@@ -61,9 +61,9 @@ TEST(PairLaws, ShiftedVdwHandComputed) {
   EXPECT_GT(v.eval(h).force, 0);  // attractive
   // Well depth U(0) = -(H_s/24)(c - 1/(0.25 + 1/c)) = -5.5556e-15 J
   EXPECT_NEAR(v.eval(0.0).energy, -2.5e-14 / 24 * (8.0 - 1.0 / 0.375), 1e-27);
-  EXPECT_DOUBLE_EQ(v.eval(-1e-7).force, 0.0);          // Theta(h)
+  EXPECT_DOUBLE_EQ(v.eval(-1e-7).force, 0.0);                  // Theta(h)
   EXPECT_DOUBLE_EQ(v.eval(-1e-7).energy, v.eval(0.0).energy);  // continuous through contact
-  EXPECT_DOUBLE_EQ(v.eval(0.2501 * d).force, 0.0);     // cutoff
+  EXPECT_DOUBLE_EQ(v.eval(0.2501 * d).force, 0.0);             // cutoff
   EXPECT_NEAR(v.eval(0.25 * d).energy, 0.0, 1e-30);
   for (double x : {0.01, 0.05, 0.1, 0.2, 0.24}) expect_force_is_gradient(v, x * d, 1e-6);
 }
@@ -106,12 +106,14 @@ TEST(PairLaws, EnergyShiftScaleReproducesPhysicsMd) {
   EXPECT_NEAR(dv.shift_scale, 70e-6 * (2e9 - 1.0 / 17.5e-6) / (8.0 - 1.0 / 0.375), 1e-3);
   EXPECT_NEAR(dv.shift_scale, 2.62e4, 0.01e4);
   // The quadrature against the closed forms.
-  EXPECT_NEAR(hamaker_well_energy_quadrature(H, d, 1e-9, 0.25 * d), hamaker_well_energy_closed(H, d, 1e-9, 0.25 * d),
+  EXPECT_NEAR(hamaker_well_energy_quadrature(H, d, 1e-9, 0.25 * d),
+              hamaker_well_energy_closed(H, d, 1e-9, 0.25 * d),
               1e-10 * hamaker_well_energy_closed(H, d, 1e-9, 0.25 * d));
   EXPECT_NEAR(shifted_well_energy_quadrature(2.5e-14, d, 8.0, 0.25 * d),
               shifted_well_energy_closed(2.5e-14, d, 8.0, 0.25 * d), 1e-10 * 5.5556e-15);
   // The equal-energy law has the same well as the original one.
-  EXPECT_NEAR(dv.well_depth, hamaker_well_energy_closed(H, d, 1e-9, 0.25 * d), 1e-9 * dv.well_depth);
+  EXPECT_NEAR(dv.well_depth, hamaker_well_energy_closed(H, d, 1e-9, 0.25 * d),
+              1e-9 * dv.well_depth);
   EXPECT_NEAR(dv.well_depth, 4.67e-16, 0.01e-16);
   Derived printed = derive(test::scene("[vdw]\nshift_scale = \"paper-printed\"\n"));
   EXPECT_DOUBLE_EQ(printed.shift_scale, 3.125e9);

@@ -27,13 +27,16 @@ TEST(Parallel, EveryIndexOnceForAnyCountAndThreadCount) {
         visits[k].fetch_add(1);
         by[k] = std::this_thread::get_id();
       });
-      for (std::size_t k = 0; k < count; ++k) ASSERT_EQ(visits[k].load(), 1) << "k = " << k << ", " << threads << " threads";
+      for (std::size_t k = 0; k < count; ++k)
+        ASSERT_EQ(visits[k].load(), 1) << "k = " << k << ", " << threads << " threads";
       // At most as many threads as asked for (and one per index; fewer where a worker came
       // late and the others took its items), the calling thread's share on it.
       std::set<std::thread::id> ids(by.begin(), by.end());
-      EXPECT_LE(ids.size(), std::min<std::size_t>(count, std::size_t(threads))) << count << " on " << threads;
+      EXPECT_LE(ids.size(), std::min<std::size_t>(count, std::size_t(threads)))
+          << count << " on " << threads;
       for (std::size_t k = 0; k < count / std::size_t(threads); ++k)
-        EXPECT_EQ(by[k], std::this_thread::get_id()) << "k = " << k << ", the calling thread's share";
+        EXPECT_EQ(by[k], std::this_thread::get_id())
+            << "k = " << k << ", the calling thread's share";
     }
   }
   omp_set_num_threads(2);
@@ -61,7 +64,8 @@ TEST(Parallel, ALateWorkersItemsAreTakenByTheCaller) {
     if (by[k] != caller) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   });
   for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(by[k], caller) << "k = " << k;
-  EXPECT_GT(std::count(by.begin() + 4, by.end(), caller), 0) << "the worker's share, partly taken by the caller";
+  EXPECT_GT(std::count(by.begin() + 4, by.end(), caller), 0)
+      << "the worker's share, partly taken by the caller";
 }
 
 TEST(Parallel, NotParallelRunsInline) {

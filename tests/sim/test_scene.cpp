@@ -16,7 +16,8 @@ void expect_rejected(const std::string& toml, const std::vector<std::string>& fr
     if (s.init_mode == InitMode::gas) Simulation sim(s);  // placement is checked at start-up
     ADD_FAILURE() << "accepted:\n" << toml;
   } catch (const InputError& e) {
-    for (const auto& f : fragments) EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    for (const auto& f : fragments)
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
   }
 }
 
@@ -31,7 +32,8 @@ TEST(Scene, DefaultsAreThePapersValues) {
 }
 
 TEST(Scene, ResolvedTomlRoundTripsToTheSameHash) {
-  Scene s = test::scene("[drive]\namplitude_d = 0.5\nschedule = [[1.0, 0.3]]\n[vdw]\nshift_scale = \"energy\"\n");
+  Scene s = test::scene(
+      "[drive]\namplitude_d = 0.5\nschedule = [[1.0, 0.3]]\n[vdw]\nshift_scale = \"energy\"\n");
   Scene back = parse_scene_text(s.to_toml(), "<resolved>");
   EXPECT_EQ(s.canonical_json(), back.canonical_json());
   EXPECT_EQ(s.hash(), back.hash());
@@ -53,10 +55,12 @@ TEST(Scene, IntegersAndFloatsHashDifferently) {
 TEST(Scene, BadInputNamesTheKey) {
   expect_rejected("[vdw]\ncutof_d = 0.3\n", {"vdw.cutof_d", "did you mean 'cutoff_d'"});
   expect_rejected("[drvie]\namplitude_d = 0.3\n", {"[drvie]", "did you mean 'drive'"});
-  expect_rejected("[particles]\ndiameter = \"big\"\n", {"particles.diameter", "must be a number", "\"big\""});
+  expect_rejected("[particles]\ndiameter = \"big\"\n",
+                  {"particles.diameter", "must be a number", "\"big\""});
   expect_rejected("[particles]\ndiameter = -70e-6\n", {"particles.diameter", "-7e-05", "> 0"});
   expect_rejected("[vdw]\nmodel = \"hamacker\"\n", {"vdw.model", "did you mean 'hamaker'"});
-  expect_rejected("[box]\nsize_d = [20.0, 20.0, 0.5]\n", {"box.size_d[2]", "thinner than a particle"});
+  expect_rejected("[box]\nsize_d = [20.0, 20.0, 0.5]\n",
+                  {"box.size_d[2]", "thinner than a particle"});
   expect_rejected("[particles]\nfilling_fraction = 0.45\n[box]\nsize_d = [10.0, 10.0, 10.0]\n",
                   {"particles.filling_fraction", "too high to place"});
   expect_rejected("[run]\ndt = 1e-4\n", {"run.dt", "stability"});
