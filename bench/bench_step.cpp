@@ -35,20 +35,23 @@ void run_steps(benchmark::State& st, const vdwgran::Scene& scene) {
     steps += steps_per_iteration;
   }
   const double particle_steps = double(steps) * double(sim.derived().n_particles);
-  st.counters["ns_per_particle_step"] =
-      benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  st.counters["rebuilds_per_1000_steps"] = 1000.0 * double(sim.neighbours().builds() - builds0) / double(steps);
+  st.counters["ns_per_particle_step"] = benchmark::Counter(
+      particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["rebuilds_per_1000_steps"] =
+      1000.0 * double(sim.neighbours().builds() - builds0) / double(steps);
   st.counters["N"] = double(sim.derived().n_particles);
   const vdwgran::StepTimers& t1 = sim.timers();
   const double pairs = t1.pairs - t0.pairs, particles = t1.particles - t0.particles;
-  const double neighbours = t1.neighbours - t0.neighbours, integration = t1.integration - t0.integration;
+  const double neighbours = t1.neighbours - t0.neighbours,
+               integration = t1.integration - t0.integration;
   const double all = pairs + particles + neighbours + integration;
   st.counters["share_pairs"] = pairs / all;
   st.counters["share_particles"] = particles / all;  // incidence sums, wall forces, kicks and drift
-  st.counters["share_other"] = integration / all;     // wall positions, books
+  st.counters["share_other"] = integration / all;    // wall positions, books
   st.counters["share_neighbours"] = neighbours / all;
   // The threads' mean busy time in the fused force passes over the busiest one's (1: even).
-  st.counters["thread_balance"] = (t1.mean_thread - t0.mean_thread) / (t1.busiest_thread - t0.busiest_thread);
+  st.counters["thread_balance"] =
+      (t1.mean_thread - t0.mean_thread) / (t1.busiest_thread - t0.busiest_thread);
   double listed = 0;
   for (std::size_t i = 0; i < sim.state().size(); ++i) listed += sim.neighbours().count(i);
   st.counters["neighbours_per_particle"] = listed / double(sim.state().size());
@@ -83,8 +86,8 @@ void run_two_at_once(benchmark::State& st, const vdwgran::Scene& scene) {
     steps += steps_per_iteration;
   }
   const double particle_steps = double(steps) * double(sims[0]->derived().n_particles);
-  st.counters["ns_per_particle_step"] =
-      benchmark::Counter(particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  st.counters["ns_per_particle_step"] = benchmark::Counter(
+      particle_steps * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   st.counters["N"] = double(sims[0]->derived().n_particles);
   // The slower run's time over the faster's: above 1 when one core of the machine is slower.
   st.counters["core_ratio"] = std::max(seconds[0], seconds[1]) / std::min(seconds[0], seconds[1]);
@@ -107,7 +110,8 @@ void run_alternating(benchmark::State& st, const vdwgran::Scene& scene) {
       for (int k = 0; k < 10; ++k) sim.step(false);
       const auto start = std::chrono::steady_clock::now();
       for (int k = 0; k < 100; ++k) sim.step(false);
-      seconds[threads - 1] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      seconds[threads - 1] +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     ++iteration;
   }
@@ -118,42 +122,125 @@ void run_alternating(benchmark::State& st, const vdwgran::Scene& scene) {
 void BM_DiluteGas010(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.10)); }
 void BM_DiluteGas020(benchmark::State& st) { run_steps(st, vdwgran::bench::dilute_gas(0.20)); }
 void BM_DensePlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20)); }
-void BM_AmorphousPlug020(benchmark::State& st) { run_steps(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02)); }
+void BM_AmorphousPlug020(benchmark::State& st) {
+  run_steps(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
+}
 
 void BM_Coexistence020(benchmark::State& st) { run_steps(st, vdwgran::bench::coexistence()); }
 
-void BM_TwoRunsDiluteGas010(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.10)); }
-void BM_TwoRunsDiluteGas020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dilute_gas(0.20)); }
-void BM_TwoRunsDensePlug020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::dense_plug(0.20)); }
+void BM_TwoRunsDiluteGas010(benchmark::State& st) {
+  run_two_at_once(st, vdwgran::bench::dilute_gas(0.10));
+}
+void BM_TwoRunsDiluteGas020(benchmark::State& st) {
+  run_two_at_once(st, vdwgran::bench::dilute_gas(0.20));
+}
+void BM_TwoRunsDensePlug020(benchmark::State& st) {
+  run_two_at_once(st, vdwgran::bench::dense_plug(0.20));
+}
 void BM_TwoRunsAmorphousPlug020(benchmark::State& st) {
   run_two_at_once(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
 }
 
-void BM_TwoRunsCoexistence020(benchmark::State& st) { run_two_at_once(st, vdwgran::bench::coexistence()); }
+void BM_TwoRunsCoexistence020(benchmark::State& st) {
+  run_two_at_once(st, vdwgran::bench::coexistence());
+}
 
-void BM_AlternatingDiluteGas010(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.10)); }
-void BM_AlternatingDiluteGas020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dilute_gas(0.20)); }
-void BM_AlternatingDensePlug020(benchmark::State& st) { run_alternating(st, vdwgran::bench::dense_plug(0.20)); }
+void BM_AlternatingDiluteGas010(benchmark::State& st) {
+  run_alternating(st, vdwgran::bench::dilute_gas(0.10));
+}
+void BM_AlternatingDiluteGas020(benchmark::State& st) {
+  run_alternating(st, vdwgran::bench::dilute_gas(0.20));
+}
+void BM_AlternatingDensePlug020(benchmark::State& st) {
+  run_alternating(st, vdwgran::bench::dense_plug(0.20));
+}
 void BM_AlternatingAmorphousPlug020(benchmark::State& st) {
   run_alternating(st, vdwgran::bench::dense_plug(0.20, 0.8, 0.02));
 }
-void BM_AlternatingCoexistence020(benchmark::State& st) { run_alternating(st, vdwgran::bench::coexistence()); }
+void BM_AlternatingCoexistence020(benchmark::State& st) {
+  run_alternating(st, vdwgran::bench::coexistence());
+}
 
-BENCHMARK(BM_DiluteGas010)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_DiluteGas020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_DensePlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AmorphousPlug020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_Coexistence020)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AlternatingDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AlternatingDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AlternatingDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AlternatingAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_AlternatingCoexistence020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TwoRunsDiluteGas010)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TwoRunsDiluteGas020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TwoRunsDensePlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TwoRunsAmorphousPlug020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_TwoRunsCoexistence020)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DiluteGas010)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_DiluteGas020)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_DensePlug020)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AmorphousPlug020)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_Coexistence020)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AlternatingDiluteGas010)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AlternatingDiluteGas020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AlternatingDensePlug020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AlternatingAmorphousPlug020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_AlternatingCoexistence020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDiluteGas010)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDiluteGas020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_TwoRunsDensePlug020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_TwoRunsAmorphousPlug020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+BENCHMARK(BM_TwoRunsCoexistence020)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 

@@ -51,8 +51,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <functional>
-#include <variant>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "bench/scenes.hpp"
@@ -170,9 +170,9 @@ Frozen freeze(const Simulation& sim, bool predictor_is_velocity, double t) {
                               std::uint64_t(touch_top & (was_top == kSeparated));
     const bool beyond_bottom = zi > a.w.z_bottom + a.wall.radius + a.gap;
     const bool beyond_top = zi < a.w.z_top - a.wall.radius - a.gap;
-    a.wall_touching[i] =
-        std::uint8_t(next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
-                     next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
+    a.wall_touching[i] = std::uint8_t(
+        next_contact_state<unsigned>(was_bottom, contact_now(touch_bottom, beyond_bottom)) |
+        next_contact_state<unsigned>(was_top, contact_now(touch_top, beyond_top)) << 2);
   }
   fz += f_wall - a.weight;
   a.fx[i] = fx, a.fy[i] = fy, a.fz[i] = fz;

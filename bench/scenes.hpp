@@ -13,7 +13,8 @@ namespace vdwgran::bench {
 // The paper's box and parameters, the seeded dilute gas of PHYSICS.md.
 inline Scene dilute_gas(double phi, long steps = 1000) {
   std::ostringstream os;
-  os << "[particles]\nfilling_fraction = " << phi << "\n[drive]\namplitude_d = 0.46\n[run]\nsteps = " << steps
+  os << "[particles]\nfilling_fraction = " << phi
+     << "\n[drive]\namplitude_d = 0.46\n[run]\nsteps = " << steps
      << "\nthermo_every = 1000\nsnapshot_every = 1000000\n";
   return parse_scene_text(os.str(), "<bench dilute phi=" + std::to_string(phi) + ">");
 }
@@ -38,9 +39,11 @@ inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
       for (int iy = 0; iy < cy && placed < n_solid; ++iy)
         for (const auto& b : basis) {
           if (placed == n_solid) break;
-          double x = 1.0 + (cx + b[0]) * a, y = (iy + b[1]) * a * (ly / (cy * a)), z = 0.75 + (iz + b[2]) * a;
+          double x = 1.0 + (cx + b[0]) * a, y = (iy + b[1]) * a * (ly / (cy * a)),
+                 z = 0.75 + (iz + b[2]) * a;
           auto shake = [&](int axis) {  // in [-jitter, jitter): golden-ratio sequence
-            return jitter * (2.0 * std::fmod(0.6180339887 * double(3 * placed + axis + 1), 1.0) - 1.0);
+            return jitter *
+                   (2.0 * std::fmod(0.6180339887 * double(3 * placed + axis + 1), 1.0) - 1.0);
           };
           x += shake(0), y = std::fmod(y + shake(1) + ly, ly), z += shake(2);
           pos << (placed ? ",\n" : "") << "[" << x << ", " << y << ", " << z << "]";
@@ -56,7 +59,8 @@ inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
       for (double z = 1.0; z < lz - 1.0 && placed < n; z += g) {
         pos << ",\n[" << x << ", " << y << ", " << z << "]";
         double phase = 2.399963 * double(placed);  // golden-angle directions, speed 0.01 m/s
-        double c = std::cos(phase), s = std::sin(phase), u = std::fmod(0.618034 * double(placed), 1.0) * 2 - 1;
+        double c = std::cos(phase), s = std::sin(phase),
+               u = std::fmod(0.618034 * double(placed), 1.0) * 2 - 1;
         double r = std::sqrt(1 - u * u);
         vel << ",\n[" << 0.01 * r * c << ", " << 0.01 * r * s << ", " << 0.01 * u << "]";
         ++placed;
@@ -64,7 +68,8 @@ inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
   std::ostringstream os;
   os.precision(17);
   os << "[drive]\namplitude_d = 0.5\n[init]\nmode = \"explicit\"\npositions_d = [" << pos.str()
-     << "]\nvelocities = [" << vel.str() << "]\n[run]\nthermo_every = 1000\nsnapshot_every = 1000000\n";
+     << "]\nvelocities = [" << vel.str()
+     << "]\n[run]\nthermo_every = 1000\nsnapshot_every = 1000000\n";
   return parse_scene_text(os.str(), "<bench dense plug>");
 }
 
@@ -74,7 +79,9 @@ inline Scene dense_plug(double phi, double solid = 0.8, double jitter = 0.0) {
 // gas), continued at that run's dt and skin. bench/coexistence_state.txt (written by
 // bench/make_coexistence_state.py) holds the scene keys it copies and, per particle, x y z in d
 // and vx vy vz in m/s.
-inline std::string coexistence_state_path() { return VDWGRAN_SOURCE_DIR "/bench/coexistence_state.txt"; }
+inline std::string coexistence_state_path() {
+  return VDWGRAN_SOURCE_DIR "/bench/coexistence_state.txt";
+}
 
 inline Scene coexistence(long steps = 1000) {
   std::ifstream in(coexistence_state_path());
@@ -96,8 +103,9 @@ inline Scene coexistence(long steps = 1000) {
     ++n;
   }
   std::ostringstream os;
-  os << keys.str() << "init.mode = \"explicit\"\ninit.positions_d = [" << pos.str() << "]\ninit.velocities = ["
-     << vel.str() << "]\nrun.steps = " << steps << "\nrun.thermo_every = 1000\nrun.snapshot_every = 1000000\n";
+  os << keys.str() << "init.mode = \"explicit\"\ninit.positions_d = [" << pos.str()
+     << "]\ninit.velocities = [" << vel.str() << "]\nrun.steps = " << steps
+     << "\nrun.thermo_every = 1000\nrun.snapshot_every = 1000000\n";
   return parse_scene_text(os.str(), "<bench coexistence state>");
 }
 

@@ -50,17 +50,23 @@ Options parse_options(int argc, char** argv) {
     const std::string flag = argv[i];
     if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
     const std::string value = argv[++i];
-    if (flag == "--phases") o.phases = std::stoi(value);
-    else if (flag == "--capture-phases") o.capture_phases = std::stoi(value);
-    else if (flag == "--seeds") o.seeds = std::stoi(value);
+    if (flag == "--phases")
+      o.phases = std::stoi(value);
+    else if (flag == "--capture-phases")
+      o.capture_phases = std::stoi(value);
+    else if (flag == "--seeds")
+      o.seeds = std::stoi(value);
     else if (flag == "--dts") {
       o.dts.clear();
       for (const std::string& item : split(value)) o.dts.push_back(std::stod(item));
-    } else if (flag == "--laws") o.laws = split(value);
-    else throw std::invalid_argument("unknown option " + flag);
+    } else if (flag == "--laws")
+      o.laws = split(value);
+    else
+      throw std::invalid_argument("unknown option " + flag);
   }
   if (o.phases < 1 || o.capture_phases < 1 || o.seeds < 1 || o.dts.empty() || o.laws.empty())
-    throw std::invalid_argument("--phases, --capture-phases and --seeds must be >= 1, --dts and --laws not empty");
+    throw std::invalid_argument(
+        "--phases, --capture-phases and --seeds must be >= 1, --dts and --laws not empty");
   return o;
 }
 
@@ -82,7 +88,9 @@ nlohmann::json over_phases(int count, Probe probe) {
 nlohmann::json capture_speeds(const ProbeSettings& p, int count) {
   double first = NAN;
   return over_phases(count, [&](double ph) {
-    double v = std::isfinite(first) ? vdwgran::measured_capture_speed(p, 1e-3, ph, 0.9 * first, 1.1 * first) : NAN;
+    double v = std::isfinite(first)
+                   ? vdwgran::measured_capture_speed(p, 1e-3, ph, 0.9 * first, 1.1 * first)
+                   : NAN;
     if (!std::isfinite(v)) v = vdwgran::measured_capture_speed(p, 1e-3, ph);
     if (!std::isfinite(first)) first = v;
     return v;
@@ -102,13 +110,18 @@ nlohmann::json row(const std::string& law, double dt, const Options& o) {
     seconds += double(std::clock() - t0) / CLOCKS_PER_SEC;
     balance.push_back(std::isfinite(e) ? nlohmann::json(e) : nlohmann::json(nullptr));
   }
-  return {{"law", law},
-          {"dt", dt},
-          {"pair_restitution", over_phases(o.phases, [&](double ph) { return vdwgran::measured_pair_restitution(v, p, ph); })},
-          {"wall_restitution", over_phases(o.phases, [&](double ph) { return vdwgran::measured_wall_restitution(v, p, ph); })},
-          {"capture_speed", capture_speeds(p, o.capture_phases)},
-          {"balance_error", balance},
-          {"ns_per_particle_per_simulated_second", 1e9 * seconds / (o.seeds * balance_seconds * 382)}};
+  return {
+      {"law", law},
+      {"dt", dt},
+      {"pair_restitution",
+       over_phases(o.phases,
+                   [&](double ph) { return vdwgran::measured_pair_restitution(v, p, ph); })},
+      {"wall_restitution",
+       over_phases(o.phases,
+                   [&](double ph) { return vdwgran::measured_wall_restitution(v, p, ph); })},
+      {"capture_speed", capture_speeds(p, o.capture_phases)},
+      {"balance_error", balance},
+      {"ns_per_particle_per_simulated_second", 1e9 * seconds / (o.seeds * balance_seconds * 382)}};
 }
 
 }  // namespace
@@ -127,7 +140,9 @@ int main(int argc, char** argv) {
       try {
         std::printf("%s\n", row(law, dt, o).dump().c_str());
       } catch (const vdwgran::InputError& e) {  // a dt the scene validation refuses
-        std::printf("%s\n", nlohmann::json({{"law", law}, {"dt", dt}, {"refused", e.what()}}).dump().c_str());
+        std::printf(
+            "%s\n",
+            nlohmann::json({{"law", law}, {"dt", dt}, {"refused", e.what()}}).dump().c_str());
       }
       std::fflush(stdout);
     }
