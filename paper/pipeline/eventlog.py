@@ -36,32 +36,47 @@ def show(path, last=0):
 
 
 def estimate(a):
-    """Core-hours per figure at a scale: N x steps x (ns per particle-step), shared runs once."""
+    """Core-hours per figure at a scale: N x steps x (ns per particle-step), shared runs once;
+    and what is left to run: the points without a fresh committed result in any figure."""
     import statistics
+    import generate
     import sweep
     ns = a.ns
     if not ns:
         path = Path(a.data) / "events.jsonl"
         lines = path.read_text().splitlines() if path.exists() else []
-        rates = [e["ns_per_particle_step"] for e in map(json.loads, filter(str.strip, lines))
-                 if e.get("kind") == "run" and e.get("scale") == "quick"]
+        events = [e for e in map(json.loads, filter(str.strip, lines)) if e.get("kind") == "run"]
+        for scale in (a.scale, "quick"):  # this scale's runs, else the quick ones
+            rates = [e["ns_per_particle_step"] for e in events if e.get("scale") == scale]
+            if rates:
+                break
         ns = statistics.median(rates) if rates else 60.0
     unknown = [f for f in a.figures if f not in sweep.TARGETS]
     if unknown:
         raise SystemExit(f"estimate: unknown figure {', '.join(unknown)}; one of {', '.join(sweep.TARGETS)}")
-    seen, total = set(), 0.0
+
+    def hours(points):
+        return sum(p["N"] * p["steps"] * ns * 1e-9 for p in points) / 3600
+
+    def done(p):
+        return any(generate.result_is_fresh(path, p)
+                   for path in (Path(a.data) / "results").glob(f"*/{p['hash']}.json"))
+
+    seen, total, left = set(), [], []
     print(f"SCALE={a.scale}, {ns:.1f} ns per particle-step on one core")
     for figure in a.figures or sweep.FIGURES:
         points = [p for pts in sweep.expand(a.paper, figure, a.scale, a.vdwgran).values()
                   for p in pts]
-        cost = sum(p["N"] * p["steps"] * ns * 1e-9 for p in points)
         new = [p for p in points if p["hash"] not in seen]
         seen.update(p["hash"] for p in points)
-        total += sum(p["N"] * p["steps"] * ns * 1e-9 for p in new)
-        print(f"  {figure}: {len(points):3d} state points, {cost / 3600:10.2f} core-hours "
-              f"({len(new)} not shared with an earlier figure)")
+        to_run = [p for p in new if not done(p)]
+        total += new
+        left += to_run
+        print(f"  {figure}: {len(points):3d} state points, {hours(points):10.2f} core-hours "
+              f"({len(new)} not shared with an earlier figure); to run {len(to_run)}, "
+              f"{hours(to_run):.2f} core-hours")
     print(f"  {' + '.join(a.figures) if a.figures else 'all figures'}: {len(seen)} state points, "
-          f"{total / 3600:.2f} core-hours")
+          f"{hours(total):.2f} core-hours; to run {len(left)}, {hours(left):.2f} core-hours")
 
 
 def scene_line(rd):

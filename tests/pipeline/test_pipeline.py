@@ -373,6 +373,9 @@ def shared_results_adopted(p):
     points at A = 0.40 and 0.50 d are Fig. 3's), under its own figure and state."""
     p.make(FIGURE)
     shutil.rmtree(p.data / "runs")
+    out = p.make("estimate", "fig6")
+    if "fig6:   4 state points" not in out or "to run 2," not in out:
+        fail("make estimate fig6 did not count 4 points, 2 of them left to run")
     n = len(p.events())
     out = p.make("fig6")
     if "4 results to make, 2 simulations to run" not in out:
