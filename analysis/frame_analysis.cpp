@@ -153,6 +153,7 @@ FrameAnalysis analyze_frame(const Box& box, const Positions& positions,
   e.largest_cluster_fraction = contact.largest() / nn;
   e.largest_cluster_spans_x = !contact.spans.empty() && contact.spans[0][0];
   e.plug_fraction = plug_size / nn;
+  e.plug_spans_x = !dense_clusters.spans.empty() && dense_clusters.spans[0][0];
   // No particle outside the plug reads 0: a plug that does not wrap around x leaves an
   // empty region, the thinnest gas.
   const std::size_t outside = n - static_cast<std::size_t>(plug_size);

@@ -20,14 +20,16 @@ PhaseDecision classify_phase(const PhaseEvidence& e, const PhaseThresholds& t) {
   }
   const bool plug = e.plug_fraction >= t.plug_fraction;
   const bool gas = e.plug_local_phi >= t.density_contrast * e.rest_local_phi;
+  const bool beside = !e.plug_spans_x;
   const std::string parts =
       format(plug ? "plug (largest dense cluster) holds %.4f >= %.4f of N"
                   : "plug (largest dense cluster) holds %.4f < %.4f of N",
              e.plug_fraction, t.plug_fraction) +
       format(gas ? ", its mean local phi %.4f >= %.4f" : ", its mean local phi %.4f < %.4f",
              e.plug_local_phi, t.density_contrast) +
-      format(" x %.4f outside it", e.rest_local_phi, 0.0);
-  if (plug && gas) {
+      format(" x %.4f outside it", e.rest_local_phi, 0.0) +
+      (beside ? ", it leaves x room for the gas" : ", it wraps around x (a stratified fluid)");
+  if (plug && gas && beside) {
     if (e.plug_crystalline_fraction >= t.pc_crystalline_fraction) {
       return {"PC-gas", parts + format("; crystalline fraction of the plug %.4f >= %.4f",
                                        e.plug_crystalline_fraction, t.pc_crystalline_fraction)};

@@ -23,6 +23,7 @@ struct PhaseEvidence {
   double largest_cluster_fraction = 0.0;        // largest contact cluster (bonds within r_c) / N
   bool largest_cluster_spans_x = false;         // it wraps around the periodic x direction
   double plug_fraction = 0.0;                   // largest dense cluster / N
+  bool plug_spans_x = false;                    // the plug wraps around the periodic x direction
   double plug_local_phi = 0.0;                  // mean phi_loc in the plug
   double rest_local_phi = 0.0;                  // mean phi_loc outside it (0 if none is)
   double plug_crystalline_fraction = 0.0;       // crystalline share of the plug
@@ -36,8 +37,10 @@ struct PhaseDecision {
 };
 
 // 1. cluster:   largest_cluster_fraction >= cluster_fraction and it spans x;
-// 2. coexistence: plug_fraction >= plug_fraction and plug_local_phi >= density_contrast x
-//      rest_local_phi (a plug and a fluid around it much thinner than itself);
+// 2. coexistence: plug_fraction >= plug_fraction, plug_local_phi >= density_contrast x
+//      rest_local_phi (a plug and a fluid around it much thinner than itself), and the plug
+//      does not wrap around x (the gas lies beside it along x: a dense layer between two hot
+//      wall layers that runs the whole length of the box is a stratified fluid, not a plug);
 //      then PC-gas if plug_crystalline_fraction >= pc_crystalline_fraction, else RCP-gas;
 // 3. homogeneous: liquid if mean_local_phi >= liquid_local_phi, else homogeneous-gas.
 PhaseDecision classify_phase(const PhaseEvidence& evidence, const PhaseThresholds& thresholds);

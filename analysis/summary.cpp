@@ -33,7 +33,7 @@ const char* kRules =
     "largest cluster of dense particles, local phi >= dense_local_phi, joined by pairs < "
     "solid_rc_d) holds >= plug_fraction of the particles and its mean local phi is >= "
     "density_contrast times the mean local phi of the particles outside it (none outside: a "
-    "gas), then "
+    "gas) and it does not wrap around x (the gas beside it along x), then "
     "PC-gas if the crystalline fraction of the plug is >= pc_crystalline_fraction, else "
     "RCP-gas; else liquid if the mean local phi >= liquid_local_phi, else homogeneous-gas. "
     "Crystalline: >= min_solid_bonds neighbours within solid_rc_d with normalised q6.q6* > "

@@ -1,5 +1,5 @@
 # The figure pipeline, included by the top-level Makefile (which sets PYTHON, BUILD, SCALE,
-# LAUNCH, RERUN, VDWGRAN). Each figure target expands its sweep into state points keyed by the
+# LAUNCH, RERUN, REANALYSE, VDWGRAN). Each figure target expands its sweep into state points keyed by the
 # simulator's scene hash, writes make rules for them ($(PIPE_DIR)/TARGET.mk) and runs those:
 # only stale state points are simulated, only stale figures are drawn, two at a time with -j2.
 # paper/README.md explains the layout; paper/pipeline/generate.py the staleness rules.
@@ -11,6 +11,7 @@ PIPE_DIR  ?= $(BUILD)/pipeline
 HSHIFT    ?=
 THREADS   ?= 1
 RERUN     ?=
+REANALYSE ?=
 CHECK_JOBS ?= 2
 
 FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
@@ -24,6 +25,7 @@ PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_D
   --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
   --threads $(THREADS)
 rerun_flag = $(if $(filter-out 0 no false,$(RERUN)),--rerun)
+reanalyse_flag = $(if $(filter-out 0 no false,$(REANALYSE)),--reanalyse)
 
 .PHONY: $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures check log progress estimate demo pipeline-help
 
@@ -35,7 +37,7 @@ ifneq ($(filter estimate,$(MAKECMDGOALS)),)
 $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: estimate ; @:
 else
 $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: $(VDWGRAN)
-	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) \
+	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) $(reanalyse_flag) \
 	  -o $(PIPE_DIR)/$@.mk $(if $(filter figures,$@),$(FIGURE_TARGETS),$@)
 	@$(MAKE) --no-print-directory -f $(PIPE_DIR)/$@.mk all
 endif
@@ -76,6 +78,8 @@ pipeline-help:
 	@echo "Variables:"
 	@echo "  SCALE=smoke|quick|paper  sizes and lengths (paper/scales.toml); default quick"
 	@echo "  RERUN=1                  recompute every state point instead of using data/results"
+	@echo "  REANALYSE=1              analyse every run kept in DATA_DIR/runs again and remake"
+	@echo "                           its result (after a change to the analysis)"
 	@echo "  HSHIFT='energy 3.125e5 3.125e6 paper-printed'"
 	@echo "                           sweep the H_shift readings too: one figure per value,"
 	@echo "                           paper/figures/figN-hshift-VALUE.*"

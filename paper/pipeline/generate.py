@@ -3,7 +3,10 @@
 Per state point (hash H) the chain is
 
     DATA/runs/H/done.json       the simulation (vdwgran run), rerun only when missing or RERUN
-    DATA/runs/H/summary.json    the analysis: older than done.json or analyze.args.json -> rerun
+    DATA/runs/H/summary.json    the analysis: older than done.json or analyze.args.json -> rerun;
+                                with REANALYSE every run kept here is analysed again and its
+                                result remade (after a change to the analysis: a committed
+                                result records its options, not the analysis code)
     DATA/results/FIG/H.json     the committed result; made only when missing, made with other
                                 analysis options, lacking per-particle data it needs, or RERUN;
                                 adopted, without a run, from a fresh DATA/results/OTHER/H.json
@@ -72,10 +75,11 @@ def generate(args):
                 state = ", ".join(f"{k}={v}" for k, v in p["state"].items())
                 lines.append(f"# {figure} {p['hash']}: {state} (N = {p['N']}, "
                              f"{p['steps']} steps)")
-                if result_is_fresh(rfile, p) and not args.rerun:
+                reanalyse = args.reanalyse and run_is_done(data, p["hash"])
+                if result_is_fresh(rfile, p) and not args.rerun and not reanalyse:
                     lines += [f"{rfile}:", ""]
                     continue
-                shared = None if args.rerun else shared_result(data, p, rfile)
+                shared = None if args.rerun or reanalyse else shared_result(data, p, rfile)
                 if shared:
                     adopted.append(p["hash"])
                     lines += [f"{rfile}: {shared}", f"\t@$(PIPELINE) adopt {pfile} {shared}", ""]
@@ -106,9 +110,10 @@ def generate(args):
         run = data / "runs" / h
         write_if_changed(run / "analyze.args.json", dumps(p["analyze_args"]))
         force = " FORCE" if args.rerun or not run_is_done(data, h) else ""
+        again = " FORCE" if args.reanalyse and run_is_done(data, h) else ""
         lines += [f"{run / 'done.json'}:{force}",
                   f"\t@$(PIPELINE) run {pfile}{' --force' if args.rerun else ''}",
-                  f"{run / 'summary.json'}: {run / 'done.json'} {run / 'analyze.args.json'}",
+                  f"{run / 'summary.json'}: {run / 'done.json'} {run / 'analyze.args.json'}{again}",
                   f"\t@$(PIPELINE) analyze {pfile}", ""]
     lines.insert(4, f"all: {' '.join(targets)}")
     write_if_changed(args.output, "\n".join(lines) + "\n")
@@ -117,3 +122,8 @@ def generate(args):
     print(f"pipeline: {' '.join(figures)} at SCALE={args.scale}: {len(run_points)} state "
           f"points, {len(stale)} results to make, {len(to_run)} simulations to run"
           f"{' (RERUN)' if args.rerun else ''}")
+    if args.reanalyse:
+        kept = [h for h in run_points if run_is_done(data, h)]
+        print(f"pipeline: REANALYSE: {len(kept)} runs kept here are analysed again; the results "
+              f"of the other {len(run_points) - len(kept)} keep the analysis they were made with "
+              f"(their runs are not here)")

@@ -31,6 +31,8 @@ def parser():
     g.add_argument("--scale", default="quick", choices=sweep.SCALES)
     g.add_argument("--hshift", default="", help='H_shift readings, e.g. "energy 3.125e5"')
     g.add_argument("--rerun", action="store_true", help="recompute every state point")
+    g.add_argument("--reanalyse", action="store_true",
+                   help="analyse every run kept here again and remake its result")
     g.add_argument("-o", "--output", required=True)
     r = sub.add_parser("run", help="simulate one state point")
     r.add_argument("point")

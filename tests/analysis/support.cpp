@@ -118,6 +118,35 @@ Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size
   return p;
 }
 
+Positions stratified_fluid(std::mt19937_64& rng, const Box& box,
+                           const std::function<double(double)>& phi_of_z, int iterations) {
+  constexpr double kSlab = 0.5, kSphere = 3.14159265358979 / 6.0;
+  const double lz = box.length[2], z_lo = 0.5, z_hi = lz - 0.5;
+  Positions p;
+  for (double z0 = z_lo; z0 < z_hi; z0 += kSlab) {
+    const double z1 = std::min(z0 + kSlab, z_hi);
+    const double volume = box.length[0] * box.length[1] * (z1 - z0);
+    const auto n = static_cast<std::size_t>(phi_of_z(0.5 * (z0 + z1)) * volume / kSphere);
+    const Positions slab = uniform_points(rng, n, 0.0, box.length[0], box.length[1], z0, z1);
+    p.insert(p.end(), slab.begin(), slab.end());
+  }
+  std::vector<Vec3> force(p.size());
+  for (int it = 0; it < iterations; ++it) {
+    for (Vec3& f : force) f = {};
+    for (const Pair& b : find_pairs(box, p, 1.0)) {
+      const double push = (1.0 - b.distance) / std::max(b.distance, 1e-9);
+      force[b.i] = force[b.i] - push * b.separation;
+      force[b.j] = force[b.j] + push * b.separation;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      Vec3 v = box.wrap(p[i] + 0.25 * force[i]);
+      v.z = std::clamp(v.z, z_lo, z_hi);
+      p[i] = v;
+    }
+  }
+  return p;
+}
+
 namespace {
 
 // Steepest descent on harmonic overlaps of unit spheres in a periodic box.

@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <random>
 #include <string>
@@ -57,6 +58,13 @@ Positions random_sequential(std::mt19937_64& rng, const Box& box, std::size_t n,
 // steepest descent on harmonic overlaps (pairs at distance < 1, and the region's faces).
 Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size_t n, double x0,
                                  double x1, double z0, double z1, int iterations);
+
+// A fluid stratified between walls at z = 0 and Lz, the same all along x and y: in each slab
+// of 0.5 d, phi_of_z(slab centre) x slab volume / (pi/6) uniform random points, relaxed by
+// steepest descent on harmonic overlaps (pairs at distance < 1, centres kept in
+// [0.5, Lz - 0.5]) for iterations.
+Positions stratified_fluid(std::mt19937_64& rng, const Box& box,
+                           const std::function<double(double)>& phi_of_z, int iterations);
 
 // Writes an H5MD 1.1 file laid out as the simulator writes it (SI units: positions and
 // edges are multiplied by diameter). frames: positions in d per frame.

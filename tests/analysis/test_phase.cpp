@@ -113,6 +113,37 @@ TEST(Phase, UniformFluidsAreHomogeneous) {
   }
 }
 
+// A fluid stratified between the walls, as the shaken gas is at strong driving: a denser layer
+// in the middle, hot thin layers at the walls, the same all along x. Its dense particles join
+// into one cluster much denser than the rest, as a plug would be, but the cluster wraps around
+// x: no gas lies beside it along x, so it is not a plug. The A = 0.65 d run at phi = 0.23
+// (40 x 10 x 18.5 d) is such a state: phi(z) in 1 d slabs 0.06 at the walls, 0.45 in the
+// middle; its densest 62 % read a local phi of 0.40 against 0.19 outside, and it read RCP-gas
+// before this rule.
+TEST(Phase, StratifiedFluidIsHomogeneous) {
+  Box box;
+  box.length = {40.0, 10.0, 18.5};
+  box.periodic = {true, true, false};
+  int decided_by_the_wrap = 0;
+  for (auto [middle, width] : {std::pair{0.40, 2.5}, {0.45, 3.0}, {0.50, 2.0}, {0.45, 4.0}}) {
+    const auto phi = [middle = middle, width = width](double z) {
+      const double u = (z - 9.25) / width;
+      return 0.05 + (middle - 0.05) * std::exp(-0.5 * u * u);
+    };
+    std::mt19937_64 rng(60 + int(100 * middle) + int(10 * width));
+    const Positions p = test::stratified_fluid(rng, box, phi, 200);
+    const FrameAnalysis a = analyse(box, p);
+    EXPECT_TRUE(a.phase.label == "liquid" || a.phase.label == "homogeneous-gas") << middle;
+    EXPECT_TRUE(a.evidence.plug_spans_x) << middle;
+    const PhaseThresholds t;
+    decided_by_the_wrap +=
+        a.evidence.plug_fraction >= t.plug_fraction &&
+        a.evidence.plug_local_phi >= t.density_contrast * a.evidence.rest_local_phi;
+  }
+  // The wrap is what decides: without it, some of these would pass for a plug in a gas.
+  EXPECT_GT(decided_by_the_wrap, 0);
+}
+
 // A plug that fills only part of the cross section reads low in the x profile (here about
 // 0.27 and 0.36, against the 0.30 the old profile rule asked for); the plug is a dense
 // cluster all the same.
@@ -204,6 +235,10 @@ TEST(PhaseRules, EachThresholdDecides) {
   EXPECT_EQ(classify_phase(e, t).label, "PC-gas");
   e.plug_crystalline_fraction = 0.2999;
   EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");
+  e.plug_spans_x = true;  // a dense layer the whole length of the box: no gas beside it
+  e.mean_local_phi = 0.18;
+  EXPECT_EQ(classify_phase(e, t).label, "liquid");
+  e.plug_spans_x = false;
   e.largest_cluster_fraction = 0.8999;
   e.largest_cluster_spans_x = true;
   EXPECT_EQ(classify_phase(e, t).label, "RCP-gas");

@@ -16,7 +16,8 @@ set(PIPELINE_CASES
     committed_results_current
     timestep_keeps_durations
     growth_from_given_states
-    shared_results_adopted)
+    shared_results_adopted
+    reanalyse_kept_runs)
 foreach(case IN LISTS PIPELINE_CASES)
   add_test(NAME pipeline.${case}
            COMMAND ${PIPELINE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_pipeline.py ${case}

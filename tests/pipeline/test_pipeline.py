@@ -398,6 +398,34 @@ def shared_results_adopted(p):
         fail("a second make of fig6 found results to make")
 
 
+def reanalyse_kept_runs(p):
+    """REANALYSE=1 analyses again every run kept in DATA/runs and remakes its result, without
+    simulating; a result whose run is not here is left as it is, and a plain make after it
+    does nothing."""
+    p.make(FIGURE)
+    results = sorted((p.data / "results" / FIGURE).glob("*.json"))
+    lost, kept = results[0], results[1:]
+    shutil.rmtree(p.data / "runs" / lost.stem)
+    lost_bytes = lost.read_bytes()
+    tampered = json.loads(kept[0].read_text())
+    truth = tampered["summary"]["phase"]
+    tampered["summary"]["phase"] = "made with another analysis"
+    kept[0].write_text(json.dumps(tampered))
+    n = len(p.events())
+    out = p.make(FIGURE, "REANALYSE=1")
+    if f"{len(results)} state points, {len(kept)} results to make, 0 simulations to run" not in out:
+        fail("REANALYSE did not plan to remake the kept runs' results only")
+    if f"REANALYSE: {len(kept)} runs kept here" not in out:
+        fail("REANALYSE did not say how many runs it analyses again")
+    expect_equal("events of REANALYSE", p.kinds(n), {"run": 0, "analyze": len(kept), "plot": 1})
+    expect_equal("the remade result's phase", json.loads(kept[0].read_text())["summary"]["phase"],
+                 truth)
+    expect_equal("the result whose run is gone", lost.read_bytes(), lost_bytes)
+    out = p.make(FIGURE)
+    if "0 results to make, 0 simulations to run" not in out:
+        fail("a plain make after REANALYSE found results to make")
+
+
 def committed_results_current(p):
     """The committed results are those of today's sweeps: a change to the paper's scene, to a
     figure's [fixed] values or to a scale that moved a committed state point's hash would make
@@ -429,7 +457,7 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, committed_results_current,
                                  timestep_keeps_durations, growth_from_given_states,
-                                 shared_results_adopted)}
+                                 shared_results_adopted, reanalyse_kept_runs)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
                     "committed_results_current", "timestep_keeps_durations",
