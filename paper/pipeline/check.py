@@ -92,7 +92,8 @@ def check(args):
         for line in problems:
             print(f"  {line}")
         print("If the change is intended, remake the references with "
-              "`make figures SCALE=smoke RERUN=1` and commit data/results.")
+              "`make figures SCALE=smoke RERUN=1 FIG_DIR=build/smoke-figures` (the smoke figures "
+              "share the quick ones' names) and commit data/results.")
         return 1
     print(f"check: OK, {len(points)} smoke state points reproduce their committed references "
           f"(state hash exact, analysis within {ABS_TOL:g} abs + {REL_TOL:g} rel)")
