@@ -72,7 +72,7 @@ pipeline-help:
 	@echo "  make demo                build, then recompute Fig. 1 at SCALE=quick"
 	@echo "  make check               rerun the smoke state points, compare with data/results"
 	@echo "  make log [LAST=20]       the event log data/events.jsonl, readable"
-	@echo "  make progress            the runs under way or cut off: step, pace, ETA"
+	@echo "  make progress            the runs under way or cut off: step, pace, ETA; their figures' time left"
 	@echo "  make estimate [NS=60]    core-hours per figure at SCALE (paper: the full sweeps), and"
 	@echo "                           of the points left to run (no committed result yet)"
 	@echo "Variables:"

@@ -96,10 +96,12 @@ def scene_line(rd):
             f"{sc['run']['steps'] * sc['run']['dt']:g} s")
 
 
-def progress(runs_dir):
+def progress(runs_dir, pipe_dir=None):
     """Every run in DATA/runs without done.json: its last checkpoint, the pace since the run
     (or its last resume) started, the ETA at that pace, and whether a make is running it (it
-    holds DATA/runs/H.lock while it does)."""
+    holds DATA/runs/H.lock while it does); then each figure planned in PIPE (its plot stamp)
+    that one of them belongs to: its results made, runs under way or cut off, runs waiting, and
+    the time left at the pace of the runs under way (figure_progress)."""
     import fcntl
     runs_dir = Path(runs_dir)
     rows = []
@@ -143,3 +145,53 @@ def progress(runs_dir):
               f"{pace * 1e6 if pace else float('nan'):8.1f} {eta:>9}  "
               f"{'running' if running else 'cut off: the next make of its figure continues it'}")
         print(f"{'':18} {scene}")
+    if pipe_dir is not None:
+        figure_progress(runs_dir, Path(pipe_dir), rows)
+
+
+def figure_progress(runs_dir, pipe_dir, rows):
+    """Per figure variant planned in PIPE (PIPE/VARIANT.plot.json, the last `make` of it) with a
+    run among `rows`: results made (fresh in any figure), runs under way, cut off and waiting,
+    and the particle-steps left at the median pace of the runs listed, in core-hours and in
+    hours with as many runs at a time as are under way in it (at least one)."""
+    import statistics
+    import generate
+    data_dir = runs_dir.parent
+    under_way = {name: (step, steps, pace, running) for name, step, steps, pace, running, _ in rows}
+    for stamp in sorted(pipe_dir.glob("*.plot.json")):
+        try:
+            spec = json.loads(stamp.read_text())
+            points = [json.loads((pipe_dir / "points" / spec["figure"] / f"{q['hash']}.json")
+                                 .read_text()) for q in spec["points"]]
+        except (OSError, ValueError, KeyError):
+            continue  # a stamp of another layout, or points removed: nothing to say
+        if not any(p["hash"] in under_way for p in points):
+            continue
+        made = running = cut = waiting = 0
+        left, paces = 0.0, []
+        for p in points:
+            if p["hash"] in under_way:
+                step, steps, pace, is_running = under_way[p["hash"]]
+                running += is_running
+                cut += not is_running
+                left += p["N"] * (steps - step)
+                if pace:
+                    paces.append(pace / p["N"])
+            elif any(generate.result_is_fresh(path, p)
+                     for path in (data_dir / "results").glob(f"*/{p['hash']}.json")):
+                made += 1
+            else:
+                waiting += 1
+                left += p["N"] * p["steps"]
+        line = (f"{stamp.name[:-len('.plot.json')]} ({spec['scale']}): {made} of {len(points)} "
+                f"results made, {running} running, {cut} cut off, {waiting} waiting")
+        if paces:
+            per = statistics.median(paces)
+            at_once = max(running, 1)
+            seconds = left * per
+            wall = seconds / at_once
+            line += (f"; {seconds / 3600:.2f} core-hours left at {per * 1e9:.0f} ns per "
+                     f"particle-step, about "
+                     f"{f'{wall / 3600:.1f} h' if wall >= 3600 else f'{wall / 60:.0f} min'} "
+                     f"with {at_once} at a time")
+        print(line)

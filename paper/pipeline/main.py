@@ -86,7 +86,7 @@ def main():
         elif a.command == "estimate":
             eventlog.estimate(a)
         elif a.command == "progress":
-            eventlog.progress(Path(a.data) / "runs")
+            eventlog.progress(Path(a.data) / "runs", Path(a.pipe))
         elif a.command == "log":
             eventlog.show(Path(a.data) / "events.jsonl", a.last)
     except sweep.SweepError as e:

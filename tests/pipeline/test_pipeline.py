@@ -261,6 +261,11 @@ def resume_cut_off_run(p):
     started_by = json.loads((cut / "simulator.json").read_text())["sha256"]
     if not kept.exists() or hashlib.sha256(kept.read_bytes()).hexdigest() != started_by:
         fail(f"{cut}: no intact copy of the executable that started the run")
+    # `make progress` lists the cut-off run and its figure, with the two runs still waiting.
+    out = p.make("progress")
+    if cut.name not in out or f"{FIGURE} (smoke): 0 of 3 results made, 0 running, 1 cut off, " \
+                               "2 waiting" not in out:
+        fail("make progress does not list the cut-off run and its figure's runs left")
     rebuilt = p.tmp / "rebuilt-vdwgran"  # another executable (same code, one byte more)
     rebuilt.write_bytes(Path(p.vdwgran).read_bytes() + b"\0")
     rebuilt.chmod(0o755)
