@@ -152,12 +152,24 @@ def progress(runs_dir, pipe_dir=None):
 def figure_progress(runs_dir, pipe_dir, rows):
     """Per figure variant planned in PIPE (PIPE/VARIANT.plot.json, the last `make` of it) with a
     run among `rows`: results made (fresh in any figure), runs under way, cut off and waiting,
-    and the particle-steps left at the median pace of the runs listed, in core-hours and in
-    hours with as many runs at a time as are under way in it (at least one)."""
+    and the time left: each run under way at its own pace (the median pace of those listed for
+    one without), each waiting run at the median ns per particle-step of the last 8 finished runs
+    of its scale in the event log (the median pace listed if there are none),
+    in core-hours and in hours with as many runs at a time as are under way in it (at least
+    one)."""
     import statistics
     import generate
     data_dir = runs_dir.parent
     under_way = {name: (step, steps, pace, running) for name, step, steps, pace, running, _ in rows}
+    log = data_dir / "events.jsonl"
+    finished = {}
+    for line in (log.read_text().splitlines() if log.exists() else []):
+        try:
+            e = json.loads(line)
+        except ValueError:
+            continue
+        if e.get("kind") == "run" and e.get("ns_per_particle_step"):
+            finished.setdefault(e.get("scale"), []).append(e["ns_per_particle_step"] * 1e-9)
     for stamp in sorted(pipe_dir.glob("*.plot.json")):
         try:
             spec = json.loads(stamp.read_text())
@@ -167,31 +179,36 @@ def figure_progress(runs_dir, pipe_dir, rows):
             continue  # a stamp of another layout, or points removed: nothing to say
         if not any(p["hash"] in under_way for p in points):
             continue
-        made = running = cut = waiting = 0
-        left, paces = 0.0, []
+        made = running = cut = 0
+        own, untimed, waiting = 0.0, [], []  # seconds at own pace; particle-steps without one
+        paces = [pace / steps_n for name, (_, _, pace, _), steps_n in
+                 ((q["hash"], under_way[q["hash"]], q["N"]) for q in points
+                  if q["hash"] in under_way) if pace]
         for p in points:
             if p["hash"] in under_way:
                 step, steps, pace, is_running = under_way[p["hash"]]
                 running += is_running
                 cut += not is_running
-                left += p["N"] * (steps - step)
                 if pace:
-                    paces.append(pace / p["N"])
+                    own += (steps - step) * pace
+                else:
+                    untimed.append(p["N"] * (steps - step))
             elif any(generate.result_is_fresh(path, p)
                      for path in (data_dir / "results").glob(f"*/{p['hash']}.json")):
                 made += 1
             else:
-                waiting += 1
-                left += p["N"] * p["steps"]
+                waiting.append(p["N"] * p["steps"])
         line = (f"{stamp.name[:-len('.plot.json')]} ({spec['scale']}): {made} of {len(points)} "
-                f"results made, {running} running, {cut} cut off, {waiting} waiting")
-        if paces:
-            per = statistics.median(paces)
+                f"results made, {running} running, {cut} cut off, {len(waiting)} waiting")
+        listed = statistics.median(paces) if paces else None
+        recent = finished.get(spec["scale"], [])[-8:]  # the machine as it is now
+        done_pace = statistics.median(recent) if recent else listed
+        if (not untimed or listed) and (not waiting or done_pace):
+            seconds = own + sum(untimed) * (listed or 0) + sum(waiting) * (done_pace or 0)
             at_once = max(running, 1)
-            seconds = left * per
             wall = seconds / at_once
-            line += (f"; {seconds / 3600:.2f} core-hours left at {per * 1e9:.0f} ns per "
-                     f"particle-step, about "
-                     f"{f'{wall / 3600:.1f} h' if wall >= 3600 else f'{wall / 60:.0f} min'} "
+            line += (f"; {seconds / 3600:.2f} core-hours left"
+                     f"{f' (waiting runs at {done_pace * 1e9:.0f} ns per particle-step)' if waiting else ''}"
+                     f", about {f'{wall / 3600:.1f} h' if wall >= 3600 else f'{wall / 60:.0f} min'} "
                      f"with {at_once} at a time")
         print(line)
