@@ -181,9 +181,8 @@ def figure_progress(runs_dir, pipe_dir, rows):
             continue
         made = running = cut = 0
         own, untimed, waiting = 0.0, [], []  # seconds at own pace; particle-steps without one
-        paces = [pace / steps_n for name, (_, _, pace, _), steps_n in
-                 ((q["hash"], under_way[q["hash"]], q["N"]) for q in points
-                  if q["hash"] in under_way) if pace]
+        paces = [under_way[q["hash"]][2] / q["N"] for q in points
+                 if q["hash"] in under_way and under_way[q["hash"]][2]]
         for p in points:
             if p["hash"] in under_way:
                 step, steps, pace, is_running = under_way[p["hash"]]
