@@ -1,6 +1,7 @@
 #include "support.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "analysis/neighbors.hpp"
 #include "h5/h5.hpp"
@@ -118,18 +119,13 @@ Positions relaxed_random_packing(std::mt19937_64& rng, const Box& box, std::size
   return p;
 }
 
-Positions stratified_fluid(std::mt19937_64& rng, const Box& box,
-                           const std::function<double(double)>& phi_of_z, int iterations) {
-  constexpr double kSlab = 0.5, kSphere = 3.14159265358979 / 6.0;
-  const double lz = box.length[2], z_lo = 0.5, z_hi = lz - 0.5;
-  Positions p;
-  for (double z0 = z_lo; z0 < z_hi; z0 += kSlab) {
-    const double z1 = std::min(z0 + kSlab, z_hi);
-    const double volume = box.length[0] * box.length[1] * (z1 - z0);
-    const auto n = static_cast<std::size_t>(phi_of_z(0.5 * (z0 + z1)) * volume / kSphere);
-    const Positions slab = uniform_points(rng, n, 0.0, box.length[0], box.length[1], z0, z1);
-    p.insert(p.end(), slab.begin(), slab.end());
-  }
+namespace {
+
+// Steepest descent on harmonic overlaps of unit spheres in a periodic box, centres kept in
+// [z_lo, z_hi] (by default anywhere).
+void remove_overlaps(const Box& box, Positions& p, int iterations,
+                     double z_lo = -std::numeric_limits<double>::infinity(),
+                     double z_hi = std::numeric_limits<double>::infinity()) {
   std::vector<Vec3> force(p.size());
   for (int it = 0; it < iterations; ++it) {
     for (Vec3& f : force) f = {};
@@ -144,26 +140,25 @@ Positions stratified_fluid(std::mt19937_64& rng, const Box& box,
       p[i] = v;
     }
   }
-  return p;
-}
-
-namespace {
-
-// Steepest descent on harmonic overlaps of unit spheres in a periodic box.
-void remove_overlaps(const Box& box, Positions& p, int iterations) {
-  std::vector<Vec3> force(p.size());
-  for (int it = 0; it < iterations; ++it) {
-    for (Vec3& f : force) f = {};
-    for (const Pair& b : find_pairs(box, p, 1.0)) {
-      const double push = (1.0 - b.distance) / std::max(b.distance, 1e-9);
-      force[b.i] = force[b.i] - push * b.separation;
-      force[b.j] = force[b.j] + push * b.separation;
-    }
-    for (std::size_t i = 0; i < p.size(); ++i) p[i] = box.wrap(p[i] + 0.25 * force[i]);
-  }
 }
 
 }  // namespace
+
+Positions stratified_fluid(std::mt19937_64& rng, const Box& box,
+                           const std::function<double(double)>& phi_of_z, int iterations) {
+  constexpr double kSlab = 0.5, kSphere = 3.14159265358979 / 6.0;
+  const double lz = box.length[2], z_lo = 0.5, z_hi = lz - 0.5;
+  Positions p;
+  for (double z0 = z_lo; z0 < z_hi; z0 += kSlab) {
+    const double z1 = std::min(z0 + kSlab, z_hi);
+    const double volume = box.length[0] * box.length[1] * (z1 - z0);
+    const auto n = static_cast<std::size_t>(phi_of_z(0.5 * (z0 + z1)) * volume / kSphere);
+    const Positions slab = uniform_points(rng, n, 0.0, box.length[0], box.length[1], z0, z1);
+    p.insert(p.end(), slab.begin(), slab.end());
+  }
+  remove_overlaps(box, p, iterations, z_lo, z_hi);
+  return p;
+}
 
 Configuration distorted(Configuration c, double spacing, double strain, double noise,
                         std::uint64_t seed) {
