@@ -35,6 +35,20 @@ def show(path, last=0):
     print(f"{len(events)} events in {path} (commit + = dirty tree)")
 
 
+def run_paces(data_dir):
+    """The ns per particle-step of every run in DATA/events.jsonl, by scale, in log order."""
+    path = Path(data_dir) / "events.jsonl"
+    paces = {}
+    for line in (path.read_text().splitlines() if path.exists() else []):
+        try:
+            e = json.loads(line)
+        except ValueError:  # a line being written
+            continue
+        if e.get("kind") == "run" and e.get("ns_per_particle_step"):
+            paces.setdefault(e.get("scale"), []).append(e["ns_per_particle_step"])
+    return paces
+
+
 def estimate(a):
     """Core-hours per figure at a scale: N x steps x (ns per particle-step), shared runs once;
     and what is left to run: the points without a fresh committed result in any figure."""
@@ -43,13 +57,8 @@ def estimate(a):
     import sweep
     ns = a.ns
     if not ns:
-        path = Path(a.data) / "events.jsonl"
-        lines = path.read_text().splitlines() if path.exists() else []
-        events = [e for e in map(json.loads, filter(str.strip, lines)) if e.get("kind") == "run"]
-        for scale in (a.scale, "quick"):  # this scale's runs, else the quick ones
-            rates = [e["ns_per_particle_step"] for e in events if e.get("scale") == scale]
-            if rates:
-                break
+        paces = run_paces(a.data)
+        rates = paces.get(a.scale) or paces.get("quick")  # this scale's runs, else the quick ones
         ns = statistics.median(rates) if rates else 60.0
     unknown = [f for f in a.figures if f not in sweep.TARGETS]
     if unknown:
@@ -161,15 +170,7 @@ def figure_progress(runs_dir, pipe_dir, rows):
     import generate
     data_dir = runs_dir.parent
     under_way = {name: (step, steps, pace, running) for name, step, steps, pace, running, _ in rows}
-    log = data_dir / "events.jsonl"
-    finished = {}
-    for line in (log.read_text().splitlines() if log.exists() else []):
-        try:
-            e = json.loads(line)
-        except ValueError:
-            continue
-        if e.get("kind") == "run" and e.get("ns_per_particle_step"):
-            finished.setdefault(e.get("scale"), []).append(e["ns_per_particle_step"] * 1e-9)
+    finished = run_paces(data_dir)
     for stamp in sorted(pipe_dir.glob("*.plot.json")):
         try:
             spec = json.loads(stamp.read_text())
@@ -201,7 +202,7 @@ def figure_progress(runs_dir, pipe_dir, rows):
                 f"results made, {running} running, {cut} cut off, {len(waiting)} waiting")
         listed = statistics.median(paces) if paces else None
         recent = finished.get(spec["scale"], [])[-8:]  # the machine as it is now
-        done_pace = statistics.median(recent) if recent else listed
+        done_pace = statistics.median(recent) * 1e-9 if recent else listed
         if (not untimed or listed) and (not waiting or done_pace):
             seconds = own + sum(untimed) * (listed or 0) + sum(waiting) * (done_pace or 0)
             at_once = max(running, 1)
