@@ -17,3 +17,9 @@ endif()
 add_executable(list_lifetime list_lifetime.cpp)
 target_link_libraries(list_lifetime PRIVATE vdwgran_sim)
 target_compile_definitions(list_lifetime PRIVATE VDWGRAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Issue 20: one cache line's round trip between the two cores (what a line shared by the threads
+# costs).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_executable(core_to_core core_to_core.cpp)
+  target_link_libraries(core_to_core PRIVATE Threads::Threads)
+endif()
