@@ -1,7 +1,10 @@
 """Fig. 6: the threshold amplitude A* between RCP-gas and PC-gas against the restitution eps.
 Every state point is drawn with its phase; A* (black, with the half-gap of the sweep as error)
 is the midpoint between the last cluster/RCP-gas amplitude and the first PC-gas one. Dashed: the
-paper's fit A*/d = 1.86 (1 - eps^2)^0.92; solid: ours, where two or more A* exist."""
+paper's fit A*/d = 1.86 (1 - eps^2)^0.92; solid: ours, where two or more A* exist, with the
+ranges of c1 and c2 that the half-gaps allow (the fit again with each A* at either end)."""
+import itertools
+
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -34,17 +37,26 @@ ax.plot(e, fit["c1"] * (1 - e ** 2) ** fit["c2"], "k--", lw=0.9,
         label=f"paper: $A^*/d = {fit['c1']}(1-\\epsilon^2)^{{{fit['c2']}}}$")
 if len(stars) >= 2:
     s = np.array(stars)
-    c2, logc1 = np.polyfit(np.log(1 - s[:, 0] ** 2), np.log(s[:, 1]), 1)
+    x = np.log(1 - s[:, 0] ** 2)
+    c2, logc1 = np.polyfit(x, np.log(s[:, 1]), 1)
+    # What the grid allows: the fit again with each A* at either end of its half-gap.
+    ends = [np.polyfit(x, np.log(s[:, 1] + s[:, 2] * np.array(signs)), 1)
+            for signs in itertools.product((-1, 1), repeat=len(s))]
+    c2_lo, c2_hi = min(c[0] for c in ends), max(c[0] for c in ends)
+    c1_lo, c1_hi = min(np.exp(c[1]) for c in ends), max(np.exp(c[1]) for c in ends)
     print(f"fit A*/d = c1 (1 - eps^2)^c2 over {len(s)} eps: c1 = {np.exp(logc1):.3g}, "
-          f"c2 = {c2:.3g} (paper: {fit['c1']}, {fit['c2']})")
+          f"c2 = {c2:.3g} (paper: {fit['c1']}, {fit['c2']}); with each A* at an end of its "
+          f"half-gap: c1 {c1_lo:.3g}-{c1_hi:.3g}, c2 {c2_lo:.3g}-{c2_hi:.3g}")
     ax.plot(e, np.exp(logc1) * (1 - e ** 2) ** c2, "k-", lw=0.9,
-            label=f"ours: $c_1 = {np.exp(logc1):.2f}, c_2 = {c2:.2f}$")
+            label=f"ours: $c_1 = {np.exp(logc1):.2f}$ ({c1_lo:.2f}-{c1_hi:.2f}), "
+                  f"$c_2 = {c2:.2f}$ ({c2_lo:.2f}-{c2_hi:.2f})")
 else:
     ax.text(0.02, 0.03, f"A* found at {len(stars)} of {len(eps_values) * len(phis)} eps values: "
             "no fit", transform=ax.transAxes, fontsize=7, color="0.3")
-ax.set(xlabel=r"restitution $\epsilon$", ylabel="A / d", ylim=(0, 0.8),
+top = max(0.8, max(p["drive.amplitude_d"] for p in points) + 0.05)
+ax.set(xlabel=r"restitution $\epsilon$", ylabel="A / d", ylim=(0, top),
        title=f"A* between RCP-gas and PC-gas, phi = {', '.join(f'{v:.2f}' for v in phis)}")
-leg = ax.legend(loc="upper right", fontsize=7)
+leg = ax.legend(loc="lower left", fontsize=7)
 ax.add_artist(leg)
 figlib.phase_legend(ax, phases=sorted({p.phase for p in points}, key=figlib.PHASES.index),
                     loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
