@@ -43,12 +43,23 @@ def load_scales(paper_dir):
     return load_toml(Path(paper_dir) / "scales.toml")
 
 
+# What a sweep may say per scale: its subsets of the axes, its run length, its plot, its own points.
+SCALE_KEYS = ("axes", "hshift_axes", "run", "plot", "points")
+
+
 def load_figure(paper_dir, figure):
     path = Path(paper_dir) / figure / "sweep.toml"
     if not path.exists():
         raise SweepError(f"{path}: no sweep definition for {figure}")
     sweep = load_toml(path)
     sweep["dir"] = str(path.parent)
+    for scale, table in sweep.get("scales", {}).items():
+        if scale not in SCALES:
+            raise SweepError(f"{path}: scales.{scale}: allowed scales {', '.join(SCALES)}")
+        unknown = sorted(set(table) - set(SCALE_KEYS))
+        if unknown:
+            raise SweepError(f"{path}: scales.{scale}.{unknown[0]}: allowed "
+                             f"{', '.join(SCALE_KEYS)}")
     return sweep
 
 
@@ -131,26 +142,43 @@ def length_at(length, scale_dt, dt, sweep):
     return out
 
 
+def listed_points(sweep, where, listed):
+    """A list of chosen points (`where` names it in messages), each a table giving every axis
+    one of its values: checked, in the axes' order."""
+    out = []
+    for i, point in enumerate(listed):
+        if not isinstance(point, dict) or set(point) != set(sweep["axes"]):
+            raise SweepError(f"{sweep['dir']}/sweep.toml: {where}[{i}] sets "
+                             f"{sorted(point) if isinstance(point, dict) else point!r}; each "
+                             f"point gives exactly the axes {sorted(sweep['axes'])}")
+        for key, value in point.items():
+            if value not in sweep["axes"][key]:
+                raise SweepError(f"{sweep['dir']}/sweep.toml: {where}[{i}].{key} = {value!r} "
+                                 f"is not in axes.{key}")
+        out.append({k: point[k] for k in sweep["axes"]})
+    return out
+
+
 def states(sweep, scale, table):
     """The swept values of each state point: the product of the axes at this scale, or, where
     the sweep lists its points ([[points]], each a table of the axes' values: a search that
     tries chosen combinations, not a grid), those of the points whose values the scale's axes
-    keep."""
+    keep. Then the points a scale adds beside its grid ([[scales.<scale>.points]], e.g. one
+    more restitution at the few amplitudes around its threshold), each once."""
     axes = scale_axes(sweep, scale, table)
     listed = sweep.get("points")
     if listed is None:
-        return [dict(zip(axes.keys(), combo)) for combo in itertools.product(*axes.values())]
-    out = []
-    for i, point in enumerate(listed):
-        if set(point) != set(sweep["axes"]):
-            raise SweepError(f"{sweep['dir']}/sweep.toml: points[{i}] sets {sorted(point)}; "
-                             f"each point gives exactly the axes {sorted(sweep['axes'])}")
-        for key, value in point.items():
-            if value not in sweep["axes"][key]:
-                raise SweepError(f"{sweep['dir']}/sweep.toml: points[{i}].{key} = {value!r} "
-                                 f"is not in axes.{key}")
-        if all(point[k] in axes[k] for k in axes):
-            out.append({k: point[k] for k in sweep["axes"]})
+        out = [dict(zip(axes.keys(), combo)) for combo in itertools.product(*axes.values())]
+    else:
+        out = [p for p in listed_points(sweep, "points", listed)
+               if all(p[k] in axes[k] for k in axes)]
+    where = f"scales.{scale}.points"
+    added = sweep.get("scales", {}).get(scale, {}).get("points", [])
+    for i, point in enumerate(listed_points(sweep, where, added) if table == "axes" else []):
+        if point in out:
+            raise SweepError(f"{sweep['dir']}/sweep.toml: {where}[{i}] = {point} is already a "
+                             f"point of the scale's sweep; allowed: points beside it")
+        out.append(point)
     return out
 
 

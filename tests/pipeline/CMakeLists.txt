@@ -13,6 +13,7 @@ set(PIPELINE_CASES
     check_fails_on_altered_reference
     resume_cut_off_run
     search_listed_points
+    scale_points_beside_grid
     committed_results_current
     timestep_keeps_durations
     growth_from_given_states

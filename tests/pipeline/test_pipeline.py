@@ -310,6 +310,45 @@ def search_listed_points(p):
         fail("a listed value outside the axes was not refused by name")
 
 
+def scale_points_beside_grid(p):
+    """A scale's own points ([[scales.<scale>.points]]) run beside its grid: Fig. 6 at
+    SCALE=smoke is 2 x 2 points, and one more restitution at one amplitude makes it 5, the
+    added point last, its result under its own state, the plot drawn; a point the grid has, a
+    value outside the axes and an unknown key of the scale are refused by name."""
+    sweep = p.paper / "fig6" / "sweep.toml"
+    text = sweep.read_text()
+    added = ('\n[[scales.smoke.points]]\n"contact.restitution" = 0.70\n'
+             '"particles.filling_fraction" = 0.20\n"drive.amplitude_d" = 0.90\n')
+    sweep.write_text(text + added)
+    out = p.make("estimate", "fig6")
+    if "fig6:   5 state points" not in out or "to run 5," not in out:
+        fail("make estimate fig6 did not count the grid's 4 points and the added one")
+    p.make("fig6")
+    states = [json.loads(f.read_text())["state"]
+              for f in (p.data / "results" / "fig6").glob("*.json")]
+    expect_equal("fig6 states", sorted((s["contact.restitution"], s["drive.amplitude_d"])
+                                       for s in states),
+                 [(0.7, 0.9), (0.8, 0.4), (0.8, 0.5), (0.9, 0.4), (0.9, 0.5)])
+    mk = (p.tmp / "pipe" / "fig6.mk").read_text()
+    if "contact.restitution=0.7, particles.filling_fraction=0.2, drive.amplitude_d=0.9" not in \
+            mk.split("# fig6 ")[-1]:
+        fail("the added point is not the last of fig6.mk")
+    if not (p.figs / "fig6.png").exists():
+        fail("fig6.png was not drawn")
+    for edit, message in (
+            (added.replace("0.70", "0.80").replace("0.90\n", "0.40\n"),
+             "scales.smoke.points[0] = {'contact.restitution': 0.8, 'particles.filling_fraction'"
+             ": 0.2, 'drive.amplitude_d': 0.4} is already a point of the scale's sweep"),
+            (added.replace("0.90\n", "0.95\n"),
+             "scales.smoke.points[0].drive.amplitude_d = 0.95 is not in axes.drive.amplitude_d"),
+            (added.replace("[[scales.smoke.points]]", "[[scales.smoke.point]]"),
+             "scales.smoke.point: allowed axes, hshift_axes, run, plot, points")):
+        sweep.write_text(text + edit)
+        out = p.make("fig6", expect=2)
+        if message not in out:
+            fail(f"not refused by name: {message}")
+
+
 def timestep_keeps_durations(p):
     """A point that sets run.dt keeps the scale's physical durations: at SCALE=smoke (4000
     steps of 1e-6 s, a frame every 500), dt = 2e-6 and 5e-6 s run 2000 and 800 steps with a
@@ -460,11 +499,13 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  hshift_grid_and_scale_dt, reproduction_checks,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
-                                 search_listed_points, committed_results_current,
+                                 search_listed_points, scale_points_beside_grid,
+                                 committed_results_current,
                                  timestep_keeps_durations, growth_from_given_states,
                                  shared_results_adopted, reanalyse_kept_runs)}
 NEEDS_PAPER_COPY = {"touch_plot_replots_only", "one_new_sweep_value_one_run",
                     "hshift_grid_and_scale_dt", "resume_cut_off_run", "search_listed_points",
+                    "scale_points_beside_grid",
                     "committed_results_current", "timestep_keeps_durations",
                     "growth_from_given_states"}
 
