@@ -1,7 +1,8 @@
 # The figure pipeline, included by the top-level Makefile (which sets PYTHON, BUILD, SCALE,
-# LAUNCH, RERUN, REANALYSE, VDWGRAN). Each figure target expands its sweep into state points keyed by the
-# simulator's scene hash, writes make rules for them ($(PIPE_DIR)/TARGET.mk) and runs those:
-# only stale state points are simulated, only stale figures are drawn, two at a time with -j2.
+# LAUNCH, RERUN, REANALYSE, VDWGRAN). Each figure target expands its sweep into state points
+# keyed by the simulator's scene hash, writes make rules for them ($(PIPE_DIR)/TARGET.mk, or
+# fig7+fig2.mk for `make fig7 fig2`) and runs those: only stale state points are simulated,
+# only stale figures are drawn, two at a time with -j2.
 # paper/README.md explains the layout; paper/pipeline/generate.py the staleness rules.
 
 PAPER_DIR ?= paper
@@ -32,14 +33,33 @@ reanalyse_flag = $(if $(filter-out 0 no false,$(REANALYSE)),--reanalyse)
 $(VDWGRAN):
 	$(MAKE) build
 
+# $(call figure_graph,NAME,FIGURES): the make rules of FIGURES in $(PIPE_DIR)/NAME.mk, then run.
+define figure_graph
+	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) $(reanalyse_flag) \
+	  -o $(PIPE_DIR)/$(1).mk $(2)
+	@+$(MAKE) --no-print-directory -f $(PIPE_DIR)/$(1).mk all
+endef
+
+# Two or more figures named at once (`make -j2 fig7 fig2`) are one make graph, as `figures` is:
+# a state point they share is one job, so no job slot waits on a run that the other figure's
+# make holds under its lock (a core idle for the length of that run).
+FIGURE_GOALS := $(filter $(FIGURE_TARGETS),$(MAKECMDGOALS))
+empty :=
+GOALS_GRAPH := $(subst $(empty) $(empty),+,$(FIGURE_GOALS))
+
 ifneq ($(filter estimate,$(MAKECMDGOALS)),)
 # `make estimate SCALE=paper fig2`: the figure names only choose what to estimate.
 $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: estimate ; @:
+else ifneq ($(word 2,$(FIGURE_GOALS)),)
+$(FIGURE_GOALS): figure-goals ; @:
+.PHONY: figure-goals
+figure-goals: $(VDWGRAN)
+	$(call figure_graph,$(GOALS_GRAPH),$(FIGURE_GOALS))
+$(filter-out $(FIGURE_GOALS),$(FIGURE_TARGETS)) $(SEARCH_TARGETS) figures: $(VDWGRAN)
+	$(call figure_graph,$@,$(if $(filter figures,$@),$(FIGURE_TARGETS),$@))
 else
 $(FIGURE_TARGETS) $(SEARCH_TARGETS) figures: $(VDWGRAN)
-	@$(PIPELINE) generate --scale $(SCALE) --hshift '$(HSHIFT)' $(rerun_flag) $(reanalyse_flag) \
-	  -o $(PIPE_DIR)/$@.mk $(if $(filter figures,$@),$(FIGURE_TARGETS),$@)
-	@$(MAKE) --no-print-directory -f $(PIPE_DIR)/$@.mk all
+	$(call figure_graph,$@,$(if $(filter figures,$@),$(FIGURE_TARGETS),$@))
 endif
 
 check: $(VDWGRAN)

@@ -14,6 +14,7 @@ set(PIPELINE_CASES
     resume_cut_off_run
     search_listed_points
     scale_points_beside_grid
+    named_figures_one_graph
     committed_results_current
     timestep_keeps_durations
     growth_from_given_states

@@ -349,6 +349,26 @@ def scale_points_beside_grid(p):
             fail(f"not refused by name: {message}")
 
 
+def named_figures_one_graph(p):
+    """Two figures named at once are one make graph: `make -j2 fig3 fig6` at SCALE=smoke plans
+    fig3's 3 points and fig6's 4 (2 of them fig3's) in one fig3+fig6.mk, runs each of the 5
+    distinct points once, two at a time, and draws both figures."""
+    n = len(p.events())
+    out = p.make("-j2", FIGURE, "fig6")
+    plans = [line for line in out.splitlines() if line.startswith("pipeline: ")]
+    expect_equal("plans", plans, [f"pipeline: {FIGURE} fig6 at SCALE=smoke: 5 state points, "
+                                  f"5 results to make, 5 simulations to run"])
+    if "jobserver unavailable" in out:
+        fail("the figures' make did not get the job slots (-j2)")
+    if not (p.tmp / "pipe" / f"{FIGURE}+fig6.mk").exists():
+        fail(f"no {FIGURE}+fig6.mk")
+    runs = [e["inputs"]["scene_hash"] for e in p.events()[n:] if e["kind"] == "run"]
+    expect_equal("distinct runs", (len(runs), len(set(runs))), (5, 5))
+    for figure in (FIGURE, "fig6"):
+        if not (p.figs / f"{figure}.png").exists():
+            fail(f"{figure}.png was not drawn")
+
+
 def timestep_keeps_durations(p):
     """A point that sets run.dt keeps the scale's physical durations: at SCALE=smoke (4000
     steps of 1e-6 s, a frame every 500), dt = 2e-6 and 5e-6 s run 2000 and 800 steps with a
@@ -500,6 +520,7 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, scale_points_beside_grid,
+                                 named_figures_one_graph,
                                  committed_results_current,
                                  timestep_keeps_durations, growth_from_given_states,
                                  shared_results_adopted, reanalyse_kept_runs)}
