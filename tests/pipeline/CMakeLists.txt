@@ -15,6 +15,7 @@ set(PIPELINE_CASES
     search_listed_points
     scale_points_beside_grid
     named_figures_one_graph
+    width_sets_the_box
     committed_results_current
     timestep_keeps_durations
     growth_from_given_states

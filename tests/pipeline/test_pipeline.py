@@ -369,6 +369,20 @@ def named_figures_one_graph(p):
             fail(f"{figure}.png was not drawn")
 
 
+def width_sets_the_box(p):
+    """A sweep whose axis is the box (paper/width/) runs in that box, not the scale's: at
+    SCALE=smoke (box 16 x 10 d) its two points are 40 x 10 and 40 x 20 d (N = 2827 and 5653),
+    every frame analysed, and the plot is drawn."""
+    p.make("width")
+    got = sorted((r["summary"]["box_d"], r["summary"]["N"], r["summary"]["frames"]["count"])
+                 for r in (json.loads(f.read_text())
+                           for f in (p.data / "results" / "width").glob("*.json")))
+    expect_equal("boxes, N and analysed frames", got,
+                 [([40.0, 10.0, 18.5], 2827, 9), ([40.0, 20.0, 18.5], 5653, 9)])
+    if not (p.figs / "width.png").exists():
+        fail("width.png was not drawn")
+
+
 def timestep_keeps_durations(p):
     """A point that sets run.dt keeps the scale's physical durations: at SCALE=smoke (4000
     steps of 1e-6 s, a frame every 500), dt = 2e-6 and 5e-6 s run 2000 and 800 steps with a
@@ -520,7 +534,7 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  reproduction_tables, event_log,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, scale_points_beside_grid,
-                                 named_figures_one_graph,
+                                 named_figures_one_graph, width_sets_the_box,
                                  committed_results_current,
                                  timestep_keeps_durations, growth_from_given_states,
                                  shared_results_adopted, reanalyse_kept_runs)}
