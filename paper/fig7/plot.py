@@ -12,7 +12,7 @@ import numpy as np
 import figlib
 
 spec, sweep, points = figlib.load()
-fig, ax = plt.subplots(figsize=(5.2, 3.8))
+fig, ax = plt.subplots(figsize=(7.0, 3.8))
 zj = 1e-21
 hs = sorted({p["vdw.hamaker"] for p in points})
 for p in points:
@@ -55,18 +55,19 @@ for name, _, _, style, paper_name in BOUNDARIES:
         print(f"fit {name}: A/d = {np.exp(logc):.3g} (H/zJ)^{p_exp:.3g} over {len(d)} H{beside}")
         ax.plot(hgrid, np.exp(logc) * hgrid ** p_exp, color=style["color"], lw=0.9,
                 label=f"fit {np.exp(logc):.2f} (H/zJ)$^{{{p_exp:.2f}}}$"
-                      + (f", paper's exponent {paper}" if paper is not None else ""))
+                      + (f" (paper: $H^{{{paper}}}$)" if paper is not None else ""))
 if not any(found.values()):
     ax.text(0.02, 0.03, "no coexistence in this sweep: no boundary", transform=ax.transAxes,
             fontsize=7, color="0.3")
 ax.set_xscale("log")
-ax.set(xlabel="Hamaker constant H (zJ)", ylabel="A / d", ylim=(0, 0.8),
+ax.set(xlabel="Hamaker constant H (zJ)", ylabel="A / d",
+       ylim=(0, max(0.8, 1.05 * max(p["drive.amplitude_d"] for p in points))),
        title=f"phi = {points[0].summary['parameters']['filling_fraction']:.2f}, eps = 0.9")
 if any(found.values()):
-    leg = ax.legend(loc="upper left", fontsize=7)
+    leg = ax.legend(loc="upper left", bbox_to_anchor=(1.01, 0.5), fontsize=6.5, frameon=False)
     ax.add_artist(leg)
 figlib.phase_legend(ax, phases=sorted({p.phase for p in points}, key=figlib.PHASES.index),
                     loc="upper left", bbox_to_anchor=(1.01, 1), frameon=False)
-fig.tight_layout(rect=(0, 0.03, 1, 1))
+fig.tight_layout(rect=(0, 0.03, 0.72, 1))
 figlib.footer(fig, spec, points)
 figlib.save(fig, spec)
