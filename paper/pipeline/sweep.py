@@ -165,7 +165,8 @@ def states(sweep, scale, table):
     the sweep lists its points ([[points]], each a table of the axes' values: a search that
     tries chosen combinations, not a grid), those of the points whose values the scale's axes
     keep. Then the points a scale adds beside its grid ([[scales.<scale>.points]], e.g. one
-    more restitution at the few amplitudes around its threshold), each once."""
+    more restitution at the few amplitudes around its threshold), each once; the H_shift
+    variants (table = "hshift_axes") keep to their grid."""
     axes = scale_axes(sweep, scale, table)
     listed = sweep.get("points")
     if listed is None:
