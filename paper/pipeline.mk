@@ -18,10 +18,10 @@ CHECK_JOBS ?= 2
 FIGURE_TARGETS := fig1 fig2 fig3 fig4 fig5 fig6 fig7
 # The crystallization search (paper/search/), the time step against it (paper/timestep/) and
 # against the growth of a crystal from shared states (paper/growth/), the box width against it
-# (paper/width/): drawn like figures, never part of `figures`.
-SEARCH_TARGETS := search timestep growth width
+# (paper/width/), the run length (paper/duration/): drawn like figures, never part of `figures`.
+SEARCH_TARGETS := search timestep growth width duration
 # They run at SCALE=long unless SCALE is given on the command line.
-search timestep growth width: SCALE = long
+search timestep growth width duration: SCALE = long
 PIPELINE = $(PYTHON) paper/pipeline/main.py --paper $(PAPER_DIR) --data $(DATA_DIR) \
   --figures $(FIG_DIR) --pipe $(PIPE_DIR) --vdwgran $(VDWGRAN) --launch '$(LAUNCH)' \
   --threads $(THREADS)

@@ -234,3 +234,60 @@ def structure_figure(spec, sweep, points):
                  "red: where our phase label changes", y=0.98, fontsize=8.5)
     footer(fig, spec, points)
     return fig
+
+
+def crystal_time_series(spec, points, describe, style, title):
+    """The crystal's history in each run, one line per point (the width and duration sweeps):
+    against time, the crystalline fraction of the dense part (the PC-gas threshold dashed), that
+    of all particles, and the largest solid cluster in particles (the nucleus size dashed).
+    `describe(p)` names a run in the legend (its phase, nucleation time and growth rate are
+    added, and the line is printed); `style(p)` gives its line's colour and line style. Footer:
+    the scale, the boxes, the lengths, H_shift and the simulators."""
+    import textwrap
+    panels = [("dense_crystalline_fraction", "crystalline fraction\n(dense part)"),
+              ("crystalline_fraction", "crystalline fraction\n(all particles)"),
+              ("largest_solid_cluster", "largest solid cluster\n(particles)")]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 7.4), sharex=True)
+    for p in points:
+        s = p.summary
+        ts = s["time_series"]
+        missing = [k for k, _ in panels if k not in ts]
+        if missing:
+            raise SystemExit(f"{p.result['scene_hash']}: summary.json has no time_series."
+                             f"{missing[0]}: re-analyse with this vdwgran (REANALYSE=1)")
+        nuc = s.get("nucleation") or {}
+        when = f"nucleus at {nuc['time']:g} s" if nuc.get("time") is not None else "no nucleus"
+        rate = nuc.get("growth_rate_per_s")
+        label = (f"{describe(p)}: {p.phase}, {when}"
+                 + (f", {rate:.3g} of N/s" if rate is not None else ""))
+        print(label)
+        colour, ls = style(p)
+        for ax, (k, _) in zip(axes, panels):
+            ax.plot(ts["time"], ts[k], color=colour, ls=ls, lw=1.2, label=label)
+    for ax, (_, ylabel) in zip(axes, panels):
+        ax.set_ylabel(ylabel)
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+    s = points[0].summary
+    pc = s["thresholds"]["pc_crystalline_fraction"]
+    axes[0].axhline(pc, color="0.4", lw=0.8, ls="--")
+    axes[0].text(0.0, pc, f" PC-gas threshold {pc:g}", va="bottom", fontsize=7, color="0.3")
+    nucleus = (s.get("nucleation") or {}).get("size")
+    if nucleus:
+        axes[2].axhline(nucleus, color="0.4", lw=0.8, ls="--")
+        axes[2].text(0.0, nucleus, f" nucleus: {nucleus} particles", va="bottom", fontsize=7,
+                     color="0.3")
+    axes[-1].set_xlabel("t (s)")
+    axes[0].legend(fontsize=6.5, loc="upper left")
+    axes[0].set_title(title, loc="left")
+    boxes = sorted({" x ".join(f"{v:g}" for v in p.summary["box_d"]) for p in points})
+    lengths = sorted({p.result["run"]["steps"] * p.summary["parameters"]["dt"] for p in points})
+    shifts = sorted({str(p.summary["parameters"].get("shift_scale")) for p in points})
+    note = (f"SCALE={spec['scale']}: box {', '.join(boxes)} d; {', '.join(f'{t:g}' for t in lengths)}"
+            f" s at dt = {s['parameters']['dt']:g} s; H_shift/H = {', '.join(shifts)}; solid bonds"
+            f" within {s['thresholds'].get('solid_rc_d', s['rc_d']):g} d; simulator "
+            + ", ".join(sorted({str(p.result['run']['simulator']['commit'])[:10] for p in points})))
+    fig.text(0.995, 0.003, textwrap.fill(note, 100), ha="right", va="bottom", fontsize=6,
+             color="0.4", multialignment="right")
+    fig.subplots_adjust(left=0.12, right=0.97, top=0.95, bottom=0.09, hspace=0.12)
+    return fig

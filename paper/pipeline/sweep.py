@@ -17,8 +17,8 @@ from pathlib import Path
 FIGURES = [f"fig{n}" for n in range(1, 8)]
 # Sweeps drawn like a figure but not one of the paper's (issue 16): the crystallization search,
 # the time step's effect on it from the gas, and on the growth of a crystal from shared states;
-# the box width against it.
-SEARCHES = ["search", "timestep", "growth", "width"]
+# the box width and the run length against it.
+SEARCHES = ["search", "timestep", "growth", "width", "duration"]
 TARGETS = FIGURES + SEARCHES
 SCALES = ["smoke", "quick", "long", "paper"]
 # The paper's scene, relative to paper/: the template of every figure and of the search.

@@ -16,6 +16,7 @@ set(PIPELINE_CASES
     scale_points_beside_grid
     named_figures_one_graph
     width_sets_the_box
+    duration_runs_longer
     committed_results_current
     timestep_keeps_durations
     growth_from_given_states

@@ -383,6 +383,35 @@ def width_sets_the_box(p):
         fail("width.png was not drawn")
 
 
+def duration_runs_longer(p):
+    """A sweep with its own length at a scale (paper/duration/, [scales.long.run]): at
+    SCALE=long its points run 5e7 steps with a frame every 250000, where the scale's own
+    figures run 1.5e7; at SCALE=smoke it keeps the scale's 4000 steps, every frame analysed, and
+    the plot is drawn."""
+    main = ["/usr/bin/python3", str(p.repo / "paper" / "pipeline" / "main.py"), "--paper",
+            str(p.paper), "--data", str(p.data), "--figures", str(p.figs), "--pipe",
+            str(p.tmp / "pipe"), "--vdwgran", p.vdwgran, "--launch", "", "--threads", "1"]
+    mk = p.tmp / "pipe" / "long.mk"
+    subprocess.run(main + ["generate", "--scale", "long", "--hshift", "", "-o", str(mk),
+                           "duration", "fig3"], check=True, capture_output=True)
+    steps = {}
+    for line in mk.read_text().splitlines():
+        if line.startswith("# duration ") or line.startswith("# fig3 "):
+            steps.setdefault(line.split()[1], set()).add(int(line.split(", ")[-1].split()[0]))
+    expect_equal("steps per sweep at SCALE=long", steps,
+                 {"duration": {50000000}, "fig3": {15000000}})
+    point = next((p.tmp / "pipe" / "points" / "duration").glob("*.json"))
+    if "run.snapshot_every=250000" not in json.loads(point.read_text())["sets"]:
+        fail("the duration point does not keep the scale's frame interval")
+    p.make("duration")
+    got = sorted((r["run"]["steps"], r["summary"]["frames"]["count"])
+                 for r in (json.loads(f.read_text())
+                           for f in (p.data / "results" / "duration").glob("*.json")))
+    expect_equal("steps and analysed frames at SCALE=smoke", got, [(4000, 9), (4000, 9)])
+    if not (p.figs / "duration.png").exists():
+        fail("duration.png was not drawn")
+
+
 def timestep_keeps_durations(p):
     """A point that sets run.dt keeps the scale's physical durations: at SCALE=smoke (4000
     steps of 1e-6 s, a frame every 500), dt = 2e-6 and 5e-6 s run 2000 and 800 steps with a
@@ -535,6 +564,7 @@ CASES = {f.__name__: f for f in (smoke_from_nothing, second_make_does_nothing,
                                  check_fails_on_altered_reference, resume_cut_off_run,
                                  search_listed_points, scale_points_beside_grid,
                                  named_figures_one_graph, width_sets_the_box,
+                                 duration_runs_longer,
                                  committed_results_current,
                                  timestep_keeps_durations, growth_from_given_states,
                                  shared_results_adopted, reanalyse_kept_runs)}
