@@ -283,8 +283,9 @@ def crystal_time_series(spec, points, describe, style, title):
     boxes = sorted({" x ".join(f"{v:g}" for v in p.summary["box_d"]) for p in points})
     lengths = sorted({p.result["run"]["steps"] * p.summary["parameters"]["dt"] for p in points})
     shifts = sorted({str(p.summary["parameters"].get("shift_scale")) for p in points})
-    note = (f"SCALE={spec['scale']}: box {', '.join(boxes)} d; {', '.join(f'{t:g}' for t in lengths)}"
-            f" s at dt = {s['parameters']['dt']:g} s; H_shift/H = {', '.join(shifts)}; solid bonds"
+    times = ", ".join(f"{t:g}" for t in lengths)
+    note = (f"SCALE={spec['scale']}: box {', '.join(boxes)} d; {times} s at dt = "
+            f"{s['parameters']['dt']:g} s; H_shift/H = {', '.join(shifts)}; solid bonds"
             f" within {s['thresholds'].get('solid_rc_d', s['rc_d']):g} d; simulator "
             + ", ".join(sorted({str(p.result['run']['simulator']['commit'])[:10] for p in points})))
     fig.text(0.995, 0.003, textwrap.fill(note, 100), ha="right", va="bottom", fontsize=6,

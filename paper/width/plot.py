@@ -17,7 +17,8 @@ styles = {w: ["-", "--", ":", "-."][i % 4] for i, w in enumerate(widths)}
 s = points[0].summary
 fig = figlib.crystal_time_series(
     spec, points,
-    describe=lambda p: f"A = {p['drive.amplitude_d']:.3g} d, Ly = {ly(p):g} d (N = {p.summary['N']})",
+    describe=lambda p: (f"A = {p['drive.amplitude_d']:.3g} d, Ly = {ly(p):g} d "
+                        f"(N = {p.summary['N']})"),
     style=lambda p: (colours[p["drive.amplitude_d"]], styles[ly(p)]),
     title=f"Runs from the homogeneous gas at phi = {s['parameters']['filling_fraction']:.2f}, "
           f"Lx = {s['box_d'][0]:g} d: Ly = {', '.join(f'{w:g}' for w in widths)} d")
