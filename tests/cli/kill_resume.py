@@ -63,6 +63,25 @@ def state_hash(stdout):
     return None
 
 
+def takes_stop_signals(pid, timeout=30.0):
+    """Wait until the process has passed the start of main, where vdwgran blocks SIGINT and
+    SIGTERM until `run` catches them (/proc/PID/status: SigBlk or SigCgt). A signal before that,
+    while the loader still runs, kills any program; on a loaded machine that window can outlast
+    the shortest delay drawn below. False if the process ended first."""
+    mask = (1 << (signal.SIGTERM - 1)) | (1 << (signal.SIGINT - 1))
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            lines = pathlib.Path(f"/proc/{pid}/status").read_text().splitlines()
+        except (FileNotFoundError, ProcessLookupError):
+            return False
+        fields = dict(line.split(":\t", 1) for line in lines if ":\t" in line)
+        if (int(fields["SigBlk"], 16) | int(fields["SigCgt"], 16)) & mask == mask:
+            return True
+        time.sleep(0.001)
+    return False
+
+
 def main():
     vdwgran, scratch = sys.argv[1], pathlib.Path(sys.argv[2])
     budget = float(sys.argv[3]) if len(sys.argv) > 3 else 20.0
@@ -90,8 +109,11 @@ def main():
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         sig = None
         if time.monotonic() < deadline:
-            time.sleep(rng.uniform(0.02, min(0.8, 0.5 * ref_seconds)))
+            delay = rng.uniform(0.02, min(0.8, 0.5 * ref_seconds))
             sig = rng.choice([signal.SIGTERM, signal.SIGKILL, signal.SIGKILL, signal.SIGINT])
+            if sig != signal.SIGKILL:  # a SIGKILL may land anywhere, even in the loader
+                takes_stop_signals(p.pid)
+            time.sleep(delay)
             p.send_signal(sig)
         out, err = p.communicate(timeout=300)
         if p.returncode == 0:
