@@ -388,7 +388,7 @@ def duration_runs_longer(p):
     SCALE=long its points run 5e7 steps with a frame every 250000, where the scale's own
     figures run 1.5e7; at SCALE=smoke it keeps the scale's 4000 steps, every frame analysed, and
     the plot is drawn."""
-    main = ["/usr/bin/python3", str(p.repo / "paper" / "pipeline" / "main.py"), "--paper",
+    main = [sys.executable, str(p.repo / "paper" / "pipeline" / "main.py"), "--paper",
             str(p.paper), "--data", str(p.data), "--figures", str(p.figs), "--pipe",
             str(p.tmp / "pipe"), "--vdwgran", p.vdwgran, "--launch", "", "--threads", "1"]
     mk = p.tmp / "pipe" / "long.mk"
