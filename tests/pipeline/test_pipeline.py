@@ -536,16 +536,16 @@ def reanalyse_kept_runs(p):
 def committed_results_current(p):
     """The committed results are those of today's sweeps: a change to the paper's scene, to a
     figure's [fixed] values or to a scale that moved a committed state point's hash would make
-    it run again (quick and smoke: every figure; long: Figs. 2-7 and the searches but
-    duration, whose 100 s runs may still be under way). A key both fixed and swept is refused
-    by name."""
+    it run again (quick and smoke: every figure; long: Figs. 2-7 and the searches). A key both
+    fixed and swept is refused by name."""
     shutil.copytree(p.repo / "data" / "results", p.data / "results")
     main = [sys.executable, str(p.repo / "paper" / "pipeline" / "main.py"), "--paper",
             str(p.paper), "--data", str(p.data), "--figures", str(p.figs), "--pipe",
             str(p.tmp / "pipe"), "--vdwgran", p.vdwgran, "--launch", "", "--threads", "1"]
     figures = [f"fig{n}" for n in range(1, 8)]
     for scale, targets in (("quick", figures), ("smoke", figures),
-                           ("long", ["search", "growth", "timestep", "width", *figures[1:]])):
+                           ("long", ["search", "growth", "timestep", "width", "duration",
+                                     *figures[1:]])):
         proc = subprocess.run(main + ["generate", "--scale", scale, "--hshift", "", "-o",
                                       str(p.tmp / "pipe" / "all.mk"), *targets],
                               capture_output=True, text=True)
